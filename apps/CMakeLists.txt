@@ -1,0 +1,1 @@
+# Placeholder until planner_cli lands: apps are added below.

@@ -1,0 +1,1 @@
+# steadyfeed default configuration (filled in by the CLI issue).

@@ -1,0 +1,8 @@
+# Planning-time code that allocates and may throw; never called per servo tick.
+add_library(steadyfeed_io STATIC
+  point_list.cpp
+)
+add_library(steadyfeed::io ALIAS steadyfeed_io)
+target_link_libraries(steadyfeed_io PUBLIC steadyfeed_core PRIVATE yaml-cpp)
+set_target_properties(steadyfeed_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
+steadyfeed_set_warnings(steadyfeed_io)

@@ -1,0 +1,36 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# steadyfeed_add_test(name SOURCES ...): one GoogleTest executable, registered test by test.
+function(steadyfeed_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE steadyfeed::steadyfeed GTest::gtest_main ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    STEADYFEED_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    STEADYFEED_CORPUS_DIR="${PROJECT_SOURCE_DIR}/../shared/corpus")
+  steadyfeed_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+steadyfeed_add_test(test_segments SOURCES test_bezier.cpp test_rational_bezier.cpp
+                                          test_arc_length.cpp)
+
+# Firmware builds without exceptions or RTTI: the real-time headers must compile and run there.
+add_executable(test_realtime_no_exceptions realtime_no_exceptions.cpp)
+target_link_libraries(test_realtime_no_exceptions PRIVATE steadyfeed::core)
+target_compile_options(test_realtime_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
+steadyfeed_set_warnings(test_realtime_no_exceptions)
+add_test(NAME realtime_no_exceptions COMMAND test_realtime_no_exceptions)
+
+# The installed package works for a consumer: install into a scratch prefix, then configure and
+# build tests/consumer against it.
+add_test(NAME install_and_consume
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DCXX=${CMAKE_CXX_COMPILER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
