@@ -52,7 +52,7 @@ if(STEADYFEED_BUILD_TESTS)
 endif()
 
 if(STEADYFEED_BUILD_BENCHMARKS)
-  add_subdirectory(benchmarks)
+  add_subdirectory(tests/benchmarks)
 endif()
 
 if(STEADYFEED_INSTALL)
