@@ -9,7 +9,9 @@
 
 namespace {
 
-bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+bool finite(const Eigen::Vector3d& v) {
+  return v.allFinite();
+}
 
 template <typename Kinematics>
 bool run(const Kinematics& k) {

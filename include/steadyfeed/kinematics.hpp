@@ -50,12 +50,18 @@ enum class KinematicsStatus {
 // Identifier of a status, as spelled in the enum, for logs and tests; never null.
 constexpr const char* to_string(KinematicsStatus status) noexcept {
   switch (status) {
-    case KinematicsStatus::ok: return "ok";
-    case KinematicsStatus::arm_unreachable: return "arm_unreachable";
-    case KinematicsStatus::arm_too_flat: return "arm_too_flat";
-    case KinematicsStatus::carriage_below_min: return "carriage_below_min";
-    case KinematicsStatus::carriage_above_max: return "carriage_above_max";
-    case KinematicsStatus::no_solution: return "no_solution";
+    case KinematicsStatus::ok:
+      return "ok";
+    case KinematicsStatus::arm_unreachable:
+      return "arm_unreachable";
+    case KinematicsStatus::arm_too_flat:
+      return "arm_too_flat";
+    case KinematicsStatus::carriage_below_min:
+      return "carriage_below_min";
+    case KinematicsStatus::carriage_above_max:
+      return "carriage_above_max";
+    case KinematicsStatus::no_solution:
+      return "no_solution";
   }
   return "unknown";
 }
@@ -63,12 +69,18 @@ constexpr const char* to_string(KinematicsStatus status) noexcept {
 // A sentence about a status for users who do not know the enum; never null.
 constexpr const char* describe(KinematicsStatus status) noexcept {
   switch (status) {
-    case KinematicsStatus::ok: return "inside the workspace";
-    case KinematicsStatus::arm_unreachable: return "the arm cannot reach the point";
-    case KinematicsStatus::arm_too_flat: return "the arm is flatter than the minimum arm angle";
-    case KinematicsStatus::carriage_below_min: return "the carriage is below its minimum";
-    case KinematicsStatus::carriage_above_max: return "the carriage is above its maximum";
-    case KinematicsStatus::no_solution: return "no effector position matches the joint values";
+    case KinematicsStatus::ok:
+      return "inside the workspace";
+    case KinematicsStatus::arm_unreachable:
+      return "the arm cannot reach the point";
+    case KinematicsStatus::arm_too_flat:
+      return "the arm is flatter than the minimum arm angle";
+    case KinematicsStatus::carriage_below_min:
+      return "the carriage is below its minimum";
+    case KinematicsStatus::carriage_above_max:
+      return "the carriage is above its maximum";
+    case KinematicsStatus::no_solution:
+      return "no effector position matches the joint values";
   }
   return "unknown";
 }
@@ -99,9 +111,9 @@ struct is_kinematics<
                                                      std::declval<Eigen::Vector3d&>())),
            decltype(std::declval<const K&>().forward(std::declval<const Eigen::Vector3d&>(),
                                                      std::declval<Eigen::Vector3d&>())),
-           decltype(std::declval<const K&>().joint_velocity(
-               std::declval<const Eigen::Vector3d&>(), std::declval<const Eigen::Vector3d&>(),
-               std::declval<Eigen::Vector3d&>())),
+           decltype(std::declval<const K&>().joint_velocity(std::declval<const Eigen::Vector3d&>(),
+                                                            std::declval<const Eigen::Vector3d&>(),
+                                                            std::declval<Eigen::Vector3d&>())),
            decltype(std::declval<const K&>().joint_acceleration(
                std::declval<const Eigen::Vector3d&>(), std::declval<const Eigen::Vector3d&>(),
                std::declval<const Eigen::Vector3d&>(), std::declval<Eigen::Vector3d&>())),
@@ -113,13 +125,13 @@ struct is_kinematics<
                std::declval<const Eigen::Vector3d&>(), std::declval<Eigen::Vector3d&>(),
                std::declval<Eigen::Vector3d&>())),
            decltype(std::declval<const K&>().workspace(std::declval<const Eigen::Vector3d&>()))>>
-    : std::bool_constant<
-          std::is_same_v<decltype(std::declval<const K&>().workspace(
-                             std::declval<const Eigen::Vector3d&>())),
-                         WorkspaceCheck> &&
-          noexcept(std::declval<const K&>().joint_state(
-              std::declval<const Eigen::Vector3d&>(), std::declval<const Eigen::Vector3d&>(),
-              std::declval<const Eigen::Vector3d&>(), std::declval<JointState&>()))> {};
+    : std::bool_constant<std::is_same_v<
+          decltype(std::declval<const K&>().workspace(std::declval<const Eigen::Vector3d&>())),
+          WorkspaceCheck>&& noexcept(std::declval<const K&>()
+                                         .joint_state(std::declval<const Eigen::Vector3d&>(),
+                                                      std::declval<const Eigen::Vector3d&>(),
+                                                      std::declval<const Eigen::Vector3d&>(),
+                                                      std::declval<JointState&>()))> {};
 
 }  // namespace detail
 
@@ -141,9 +153,9 @@ void check_workspace(const Kinematics& kinematics, const Eigen::Vector3d& point,
   char where[160];
   std::snprintf(where, sizeof where, "point %zu at (%.6g, %.6g, %.6g) mm", index, point.x(),
                 point.y(), point.z());
-  throw Error(ErrorKind::workspace, std::string(where) + " is outside the workspace: " +
-                                        to_string(check.status) + " at " +
-                                        Kinematics::joint_name(check.joint) + " (" +
+  throw Error(ErrorKind::workspace, std::string(where) +
+                                        " is outside the workspace: " + to_string(check.status) +
+                                        " at " + Kinematics::joint_name(check.joint) + " (" +
                                         describe(check.status) + ")");
 }
 #endif

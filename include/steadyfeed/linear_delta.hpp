@@ -117,7 +117,8 @@ inline bool geometry_problem(const LinearDeltaGeometry& g, char* message,
       return bad(text);
     }
   }
-  const double area2 = (t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - (t.y[1] - t.y[0]) * (t.x[2] - t.x[0]);
+  const double area2 =
+      (t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - (t.y[1] - t.y[0]) * (t.x[2] - t.x[0]);
   if (!(std::abs(area2) > min_tower_spread * g.delta_radius * g.delta_radius)) {
     return bad("the three towers are (nearly) on one line; check tower_angle and angle_trim");
   }
