@@ -15,6 +15,7 @@ endfunction()
 
 steadyfeed_add_test(test_segments SOURCES test_bezier.cpp test_rational_bezier.cpp
                                           test_arc_length.cpp)
+steadyfeed_add_test(test_kinematics SOURCES test_kinematics.cpp)
 
 # Firmware builds without exceptions or RTTI: the real-time headers must compile and run there.
 add_executable(test_realtime_no_exceptions realtime_no_exceptions.cpp)
@@ -22,6 +23,11 @@ target_link_libraries(test_realtime_no_exceptions PRIVATE steadyfeed::core)
 target_compile_options(test_realtime_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
 steadyfeed_set_warnings(test_realtime_no_exceptions)
 add_test(NAME realtime_no_exceptions COMMAND test_realtime_no_exceptions)
+add_executable(test_realtime_kinematics realtime_kinematics.cpp)
+target_link_libraries(test_realtime_kinematics PRIVATE steadyfeed::core)
+target_compile_options(test_realtime_kinematics PRIVATE -fno-exceptions -fno-rtti)
+steadyfeed_set_warnings(test_realtime_kinematics)
+add_test(NAME realtime_kinematics COMMAND test_realtime_kinematics)
 
 # The installed package works for a consumer: install into a scratch prefix, then configure and
 # build tests/consumer against it.
