@@ -1,1 +1,86 @@
-# steadyfeed default configuration (filled in by the CLI issue).
+# steadyfeed default configuration: a linear delta printer of about 210 mm print diameter.
+# planner_cli reads this file when no --config is given; --set KEY=VALUE overrides one key
+# (e.g. --set planner.speed=30, --set machine.tower_angles=210,330,90).
+# Units are in brackets. Every key is optional: a key left out keeps the value shown here.
+
+# Machine geometry and limits.
+machine:
+  # Kinematics type [-]: delta (three vertical carriages, towers A, B, C) or cartesian.
+  kinematics: delta
+  # Carriage arm joint to centre, horizontally, minus the effector joint offset [mm], > 0.
+  delta_radius: 105
+  # Diagonal rod length, joint to joint [mm], > 0 and longer than delta_radius.
+  arm_length: 250
+  # Angles of towers A, B, C about the centre, counter-clockwise from +x [deg] (Marlin/Klipper).
+  tower_angles: [210, 330, 90]
+  # Per-tower correction added to delta_radius, towers A, B, C [mm].
+  tower_radius_trim: [0, 0, 0]
+  # Per-tower correction added to tower_angles, towers A, B, C [deg].
+  tower_angle_trim: [0, 0, 0]
+  # Per-tower correction added to arm_length, towers A, B, C [mm].
+  arm_length_trim: [0, 0, 0]
+  # Per-tower carriage zero offsets (endstop positions), towers A, B, C [mm].
+  carriage_offsets: [0, 0, 0]
+  # Lowest allowed carriage height [mm], below carriage_max.
+  carriage_min: 0
+  # Highest allowed carriage height [mm].
+  carriage_max: 550
+  # Smallest allowed angle between an arm and the horizontal plane [deg], in [0, 90).
+  min_arm_angle: 20
+  # Carriage speed limit, delta kinematics [mm/s], > 0.
+  max_joint_velocity: 300
+  # Carriage acceleration limit, delta kinematics [mm/s^2], > 0.
+  max_joint_acceleration: 3000
+  # Tool acceleration limit, Cartesian kinematics [mm/s^2], > 0.
+  max_acceleration: 3000
+  # Tool speed limit, Cartesian kinematics [mm/s], > 0.
+  max_speed: 300
+
+# Path building and stepping.
+planner:
+  # Servo tick period: one joint setpoint per period [s], > 0.
+  servo_period: 0.001
+  # Constant cruise speed while extruding [mm/s], > 0.
+  speed: 40
+  # Tangential acceleration of the start and stop ramps [mm/s^2], > 0.
+  acceleration: 1000
+  # Speed of non-extruding moves [mm/s], > 0.
+  travel_speed: 150
+  # Stepping method [-]: exact (arc-length table, no drift) or taylor (second-order step).
+  stepper: exact
+  # Cruise speed choice [-]: fixed (planner.speed) or max_feasible (highest speed up to
+  # planner.speed that the machine limits allow).
+  speed_policy: fixed
+  # Speed floor: a corner that needs a lower speed becomes an exact stop [mm/s], >= 0.
+  min_corner_speed: 1
+  # Turn angle at or above which a corner is a reversal, stopped without a blend [deg],
+  # in (0, 180].
+  reversal_angle: 175
+  # Turn angle below which consecutive edges count as collinear, not blended [deg], in [0, 180),
+  # below reversal_angle.
+  collinear_angle: 0.01
+  # Consecutive points closer than this are merged [mm], >= 0.
+  merge_distance: 1e-9
+  # Corner blending.
+  blend:
+    # Corner blend curve [-]: parabola (quadratic Bezier), rational (rational quadratic Bezier)
+    # or circular (arc tangent to both edges).
+    shape: parabola
+    # Size of each blend, give one of the two (setting one clears the other):
+    #   delta: distance from the corner along each edge where the blend starts [mm], > 0;
+    #   tolerance: largest distance between the blend and the corner point [mm], > 0.
+    tolerance: 0.05
+    # Middle weight of a rational blend [-], >= 0 (1 is a parabola).
+    weight: 2
+
+# G-code reading.
+gcode:
+  # Largest chord error when G2/G3 arcs are split into lines [mm], > 0.
+  arc_tolerance: 0.002
+  # Skip malformed lines with a warning instead of failing [-]: true or false.
+  skip_malformed: false
+
+# Setpoint output.
+output:
+  # Setpoint stream format [-]: csv (text, one line per tick) or bin (packed doubles).
+  format: csv

@@ -1,5 +1,6 @@
 # Planning-time code that allocates and may throw; never called per servo tick.
 add_library(steadyfeed_io STATIC
+  config.cpp
   point_list.cpp
 )
 add_library(steadyfeed::io ALIAS steadyfeed_io)

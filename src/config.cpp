@@ -1,0 +1,671 @@
+#include "steadyfeed/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "steadyfeed/error.hpp"
+
+namespace steadyfeed {
+
+bool operator==(const MachineConfig& a, const MachineConfig& b) {
+  return a.kinematics == b.kinematics && a.delta_radius == b.delta_radius &&
+         a.arm_length == b.arm_length && a.tower_angles == b.tower_angles &&
+         a.tower_radius_trim == b.tower_radius_trim && a.tower_angle_trim == b.tower_angle_trim &&
+         a.arm_length_trim == b.arm_length_trim && a.carriage_offsets == b.carriage_offsets &&
+         a.carriage_min == b.carriage_min && a.carriage_max == b.carriage_max &&
+         a.min_arm_angle == b.min_arm_angle && a.max_joint_velocity == b.max_joint_velocity &&
+         a.max_joint_acceleration == b.max_joint_acceleration &&
+         a.max_acceleration == b.max_acceleration && a.max_speed == b.max_speed;
+}
+
+bool operator==(const BlendConfig& a, const BlendConfig& b) {
+  return a.shape == b.shape && a.delta == b.delta && a.tolerance == b.tolerance &&
+         a.weight == b.weight;
+}
+
+bool operator==(const PlannerConfig& a, const PlannerConfig& b) {
+  return a.servo_period == b.servo_period && a.speed == b.speed &&
+         a.acceleration == b.acceleration && a.travel_speed == b.travel_speed &&
+         a.stepper == b.stepper && a.speed_policy == b.speed_policy &&
+         a.min_corner_speed == b.min_corner_speed && a.reversal_angle == b.reversal_angle &&
+         a.collinear_angle == b.collinear_angle && a.merge_distance == b.merge_distance &&
+         a.blend == b.blend;
+}
+
+bool operator==(const GcodeConfig& a, const GcodeConfig& b) {
+  return a.arc_tolerance == b.arc_tolerance && a.skip_malformed == b.skip_malformed;
+}
+
+bool operator==(const OutputConfig& a, const OutputConfig& b) { return a.format == b.format; }
+
+bool operator==(const Config& a, const Config& b) {
+  return a.machine == b.machine && a.planner == b.planner && a.gcode == b.gcode &&
+         a.output == b.output;
+}
+
+Config default_config() { return Config{}; }
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// Where values come from: a YAML file (locations from node marks) or one `--set` override.
+struct Origin {
+  std::string file;           // display name of the file; empty for an override
+  std::string override_text;  // the `--set` text; empty for a file
+
+  SourceLocation at(const YAML::Node& node) const {
+    if (!override_text.empty()) return SourceLocation{"", 0, 0, "--set " + override_text};
+    const YAML::Mark mark = node.Mark();
+    SourceLocation where{file, 0, 0, node.IsScalar() ? node.Scalar() : std::string()};
+    if (mark.line >= 0) where.line = static_cast<std::size_t>(mark.line) + 1;
+    if (mark.column >= 0) where.column = static_cast<std::size_t>(mark.column) + 1;
+    return where;
+  }
+};
+
+[[noreturn]] void fail(const std::string& message, SourceLocation where) {
+  throw Error(ErrorKind::config, message, std::move(where));
+}
+
+// Allowed interval of a number.
+struct Range {
+  double low;
+  double high;
+  bool low_open;
+  bool high_open;
+
+  bool contains(double x) const {
+    return (low_open ? x > low : x >= low) && (high_open ? x < high : x <= high);
+  }
+
+  std::string text() const;
+};
+
+std::string number_text(double x) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, x);
+  return std::string(buffer, result.ptr);
+}
+
+std::string Range::text() const {
+  if (high == kInfinity) return (low_open ? "> " : ">= ") + number_text(low);
+  if (low == -kInfinity) return (high_open ? "< " : "<= ") + number_text(high);
+  return std::string("in ") + (low_open ? "(" : "[") + number_text(low) + ", " +
+         number_text(high) + (high_open ? ")" : "]");
+}
+
+constexpr Range kAnyValue{-kInfinity, kInfinity, true, true};
+constexpr Range kPositive{0.0, kInfinity, true, true};
+constexpr Range kNonNegative{0.0, kInfinity, false, true};
+
+std::string join(const std::vector<std::string>& words) {
+  std::string out;
+  for (const std::string& word : words) out += (out.empty() ? "" : ", ") + word;
+  return out;
+}
+
+// A plain (unquoted) scalar, i.e. one YAML may resolve to a number or a bool.
+bool is_plain_scalar(const YAML::Node& node) { return node.IsScalar() && node.Tag() != "!"; }
+
+double parse_number(const YAML::Node& node, const std::string& key, const Origin& origin) {
+  if (node.IsNull()) fail(key + ": missing value, expected a number", origin.at(node));
+  if (!node.IsScalar()) fail(key + ": expected a number, got a list or mapping", origin.at(node));
+  if (!is_plain_scalar(node)) fail(key + ": expected a number, got a quoted string", origin.at(node));
+  const std::string& text = node.Scalar();
+  static const std::vector<std::string> yaml_infinities = {".inf", ".Inf", ".INF", "+.inf",
+                                                           "+.Inf", "+.INF", "-.inf", "-.Inf",
+                                                           "-.INF"};
+  static const std::vector<std::string> yaml_nans = {".nan", ".NaN", ".NAN"};
+  double value = 0.0;
+  if (std::find(yaml_infinities.begin(), yaml_infinities.end(), text) != yaml_infinities.end()) {
+    value = kInfinity;
+  } else if (std::find(yaml_nans.begin(), yaml_nans.end(), text) != yaml_nans.end()) {
+    value = std::numeric_limits<double>::quiet_NaN();
+  } else {
+    // from_chars rejects a leading '+', which YAML allows; skip it.
+    const char* first = text.data() + (text.size() > 1 && text[0] == '+' ? 1 : 0);
+    const char* last = text.data() + text.size();
+    const auto result = std::from_chars(first, last, value);
+    if (text.empty() || result.ec != std::errc() || result.ptr != last)
+      fail(key + ": expected a number, got '" + text + "'", origin.at(node));
+  }
+  if (!std::isfinite(value)) fail(key + ": value must be finite", origin.at(node));
+  return value;
+}
+
+void check_range(double value, const Range& range, const char* unit, const std::string& key,
+                 const SourceLocation& where) {
+  if (!range.contains(value))
+    fail(key + " must be " + range.text() + " " + unit + ", got " + number_text(value), where);
+}
+
+// One configuration key: how to set it from a YAML node and how to print it.
+struct Entry {
+  std::string key;                                                   // dotted name
+  bool is_list = false;                                              // a flow sequence
+  std::function<void(Config&, const YAML::Node&, const Origin&)> set;  // parse, check, store
+  std::function<std::string(const Config&)> text;                    // YAML text; "null" if unset
+};
+
+// `field` is a generic lambda returning a reference to the member, for const and non-const Config.
+template <class Field>
+Entry number_entry(std::string key, Field field, Range range, const char* unit) {
+  Entry entry;
+  entry.key = key;
+  entry.set = [key, field, range, unit](Config& config, const YAML::Node& node,
+                                         const Origin& origin) {
+    const double value = parse_number(node, key, origin);
+    check_range(value, range, unit, key, origin.at(node));
+    field(config) = value;
+  };
+  entry.text = [field](const Config& config) { return number_text(field(config)); };
+  return entry;
+}
+
+template <class Field>
+Entry list_entry(std::string key, Field field, Range range, const char* unit) {
+  Entry entry;
+  entry.key = key;
+  entry.is_list = true;
+  entry.set = [key, field, range, unit](Config& config, const YAML::Node& node,
+                                         const Origin& origin) {
+    if (!node.IsSequence())
+      fail(key + ": expected a list of 3 numbers " + unit + ", e.g. [0, 0, 0]", origin.at(node));
+    if (node.size() != 3)
+      fail(key + ": expected a list of 3 numbers " + unit + ", got " +
+               std::to_string(node.size()),
+           origin.at(node));
+    std::array<double, 3> values{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::string element_key = key + "[" + std::to_string(i) + "]";
+      values[i] = parse_number(node[i], element_key, origin);
+      check_range(values[i], range, unit, element_key, origin.at(node[i]));
+    }
+    field(config) = values;
+  };
+  entry.text = [field](const Config& config) {
+    const std::array<double, 3>& values = field(config);
+    return "[" + number_text(values[0]) + ", " + number_text(values[1]) + ", " +
+           number_text(values[2]) + "]";
+  };
+  return entry;
+}
+
+template <class Field>
+Entry bool_entry(std::string key, Field field) {
+  Entry entry;
+  entry.key = key;
+  entry.set = [key, field](Config& config, const YAML::Node& node, const Origin& origin) {
+    static const std::vector<std::string> trues = {"true", "True", "TRUE"};
+    static const std::vector<std::string> falses = {"false", "False", "FALSE"};
+    const std::string text = node.IsScalar() ? node.Scalar() : std::string();
+    if (is_plain_scalar(node) && std::find(trues.begin(), trues.end(), text) != trues.end()) {
+      field(config) = true;
+    } else if (is_plain_scalar(node) &&
+               std::find(falses.begin(), falses.end(), text) != falses.end()) {
+      field(config) = false;
+    } else {
+      fail(key + ": expected true or false", origin.at(node));
+    }
+  };
+  entry.text = [field](const Config& config) { return field(config) ? "true" : "false"; };
+  return entry;
+}
+
+template <class Enum, class Field>
+Entry enum_entry(std::string key, Field field, std::vector<std::pair<std::string, Enum>> names) {
+  Entry entry;
+  entry.key = key;
+  entry.set = [key, field, names](Config& config, const YAML::Node& node, const Origin& origin) {
+    std::vector<std::string> allowed;
+    for (const auto& [name, value] : names) {
+      if (node.IsScalar() && node.Scalar() == name) {
+        field(config) = value;
+        return;
+      }
+      allowed.push_back(name);
+    }
+    const std::string got = node.IsScalar() ? "'" + node.Scalar() + "'" : "a list or mapping";
+    fail(key + ": bad value " + got + "; allowed values: " + join(allowed), origin.at(node));
+  };
+  entry.text = [field, names](const Config& config) {
+    for (const auto& [name, value] : names)
+      if (field(config) == value) return name;
+    return std::string("null");
+  };
+  return entry;
+}
+
+// planner.blend.delta and planner.blend.tolerance: setting one clears the other.
+template <class Field, class Other>
+Entry blend_size_entry(std::string key, Field field, Other other) {
+  Entry entry;
+  entry.key = key;
+  entry.set = [key, field, other](Config& config, const YAML::Node& node, const Origin& origin) {
+    const double value = parse_number(node, key, origin);
+    check_range(value, kPositive, "[mm]", key, origin.at(node));
+    field(config) = value;
+    other(config).reset();
+  };
+  entry.text = [field](const Config& config) {
+    return field(config) ? number_text(*field(config)) : std::string("null");
+  };
+  return entry;
+}
+
+const std::vector<Entry>& entries() {
+  static const std::vector<Entry> table = [] {
+    std::vector<Entry> t;
+    t.push_back(enum_entry<Kinematics>(
+        "machine.kinematics", [](auto& c) -> auto& { return c.machine.kinematics; },
+        {{"delta", Kinematics::delta}, {"cartesian", Kinematics::cartesian}}));
+    t.push_back(number_entry(
+        "machine.delta_radius", [](auto& c) -> auto& { return c.machine.delta_radius; },
+        kPositive, "[mm]"));
+    t.push_back(number_entry(
+        "machine.arm_length", [](auto& c) -> auto& { return c.machine.arm_length; }, kPositive,
+        "[mm]"));
+    t.push_back(list_entry(
+        "machine.tower_angles", [](auto& c) -> auto& { return c.machine.tower_angles; },
+        kAnyValue, "[deg]"));
+    t.push_back(list_entry(
+        "machine.tower_radius_trim", [](auto& c) -> auto& { return c.machine.tower_radius_trim; },
+        kAnyValue, "[mm]"));
+    t.push_back(list_entry(
+        "machine.tower_angle_trim", [](auto& c) -> auto& { return c.machine.tower_angle_trim; },
+        kAnyValue, "[deg]"));
+    t.push_back(list_entry(
+        "machine.arm_length_trim", [](auto& c) -> auto& { return c.machine.arm_length_trim; },
+        kAnyValue, "[mm]"));
+    t.push_back(list_entry(
+        "machine.carriage_offsets", [](auto& c) -> auto& { return c.machine.carriage_offsets; },
+        kAnyValue, "[mm]"));
+    t.push_back(number_entry(
+        "machine.carriage_min", [](auto& c) -> auto& { return c.machine.carriage_min; },
+        kAnyValue, "[mm]"));
+    t.push_back(number_entry(
+        "machine.carriage_max", [](auto& c) -> auto& { return c.machine.carriage_max; },
+        kAnyValue, "[mm]"));
+    t.push_back(number_entry(
+        "machine.min_arm_angle", [](auto& c) -> auto& { return c.machine.min_arm_angle; },
+        Range{0.0, 90.0, false, true}, "[deg]"));
+    t.push_back(number_entry(
+        "machine.max_joint_velocity", [](auto& c) -> auto& { return c.machine.max_joint_velocity; },
+        kPositive, "[mm/s]"));
+    t.push_back(number_entry(
+        "machine.max_joint_acceleration",
+        [](auto& c) -> auto& { return c.machine.max_joint_acceleration; }, kPositive,
+        "[mm/s^2]"));
+    t.push_back(number_entry(
+        "machine.max_acceleration", [](auto& c) -> auto& { return c.machine.max_acceleration; },
+        kPositive, "[mm/s^2]"));
+    t.push_back(number_entry(
+        "machine.max_speed", [](auto& c) -> auto& { return c.machine.max_speed; }, kPositive,
+        "[mm/s]"));
+    t.push_back(number_entry(
+        "planner.servo_period", [](auto& c) -> auto& { return c.planner.servo_period; },
+        kPositive, "[s]"));
+    t.push_back(number_entry(
+        "planner.speed", [](auto& c) -> auto& { return c.planner.speed; }, kPositive, "[mm/s]"));
+    t.push_back(number_entry(
+        "planner.acceleration", [](auto& c) -> auto& { return c.planner.acceleration; },
+        kPositive, "[mm/s^2]"));
+    t.push_back(number_entry(
+        "planner.travel_speed", [](auto& c) -> auto& { return c.planner.travel_speed; },
+        kPositive, "[mm/s]"));
+    t.push_back(enum_entry<StepperKind>(
+        "planner.stepper", [](auto& c) -> auto& { return c.planner.stepper; },
+        {{"taylor", StepperKind::taylor}, {"exact", StepperKind::exact}}));
+    t.push_back(enum_entry<SpeedPolicy>(
+        "planner.speed_policy", [](auto& c) -> auto& { return c.planner.speed_policy; },
+        {{"fixed", SpeedPolicy::fixed}, {"max_feasible", SpeedPolicy::max_feasible}}));
+    t.push_back(number_entry(
+        "planner.min_corner_speed", [](auto& c) -> auto& { return c.planner.min_corner_speed; },
+        kNonNegative, "[mm/s]"));
+    t.push_back(number_entry(
+        "planner.reversal_angle", [](auto& c) -> auto& { return c.planner.reversal_angle; },
+        Range{0.0, 180.0, true, false}, "[deg]"));
+    t.push_back(number_entry(
+        "planner.collinear_angle", [](auto& c) -> auto& { return c.planner.collinear_angle; },
+        Range{0.0, 180.0, false, true}, "[deg]"));
+    t.push_back(number_entry(
+        "planner.merge_distance", [](auto& c) -> auto& { return c.planner.merge_distance; },
+        kNonNegative, "[mm]"));
+    t.push_back(enum_entry<BlendShape>(
+        "planner.blend.shape", [](auto& c) -> auto& { return c.planner.blend.shape; },
+        {{"parabola", BlendShape::parabola},
+         {"rational", BlendShape::rational},
+         {"circular", BlendShape::circular}}));
+    t.push_back(blend_size_entry(
+        "planner.blend.delta", [](auto& c) -> auto& { return c.planner.blend.delta; },
+        [](Config& c) -> auto& { return c.planner.blend.tolerance; }));
+    t.push_back(blend_size_entry(
+        "planner.blend.tolerance", [](auto& c) -> auto& { return c.planner.blend.tolerance; },
+        [](Config& c) -> auto& { return c.planner.blend.delta; }));
+    t.push_back(number_entry(
+        "planner.blend.weight", [](auto& c) -> auto& { return c.planner.blend.weight; },
+        kNonNegative, "[-]"));
+    t.push_back(number_entry(
+        "gcode.arc_tolerance", [](auto& c) -> auto& { return c.gcode.arc_tolerance; }, kPositive,
+        "[mm]"));
+    t.push_back(bool_entry("gcode.skip_malformed",
+                           [](auto& c) -> auto& { return c.gcode.skip_malformed; }));
+    t.push_back(enum_entry<OutputFormat>(
+        "output.format", [](auto& c) -> auto& { return c.output.format; },
+        {{"csv", OutputFormat::csv}, {"bin", OutputFormat::bin}}));
+    return t;
+  }();
+  return table;
+}
+
+const Entry* find_entry(const std::string& key) {
+  for (const Entry& entry : entries())
+    if (entry.key == key) return &entry;
+  return nullptr;
+}
+
+// True if `name` is a proper dotted prefix of some key ("planner", "planner.blend").
+bool is_section(const std::string& name) {
+  for (const Entry& entry : entries())
+    if (entry.key.size() > name.size() && entry.key.compare(0, name.size(), name) == 0 &&
+        entry.key[name.size()] == '.')
+      return true;
+  return false;
+}
+
+// The names directly inside `section` ("" is the top level), subsections marked, in table order.
+std::vector<std::string> children(const std::string& section) {
+  const std::string prefix = section.empty() ? "" : section + ".";
+  std::vector<std::string> names;
+  for (const Entry& entry : entries()) {
+    if (entry.key.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string rest = entry.key.substr(prefix.size());
+    const std::size_t dot = rest.find('.');
+    const std::string name = dot == std::string::npos ? rest : rest.substr(0, dot) + " (section)";
+    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  }
+  return names;
+}
+
+// Cross-key checks; `locate(key)` says where to point for that key.
+void check_consistency(const Config& config,
+                       const std::function<SourceLocation(const std::string&)>& locate) {
+  const BlendConfig& blend = config.planner.blend;
+  if (blend.delta.has_value() == blend.tolerance.has_value())
+    fail("exactly one of planner.blend.delta and planner.blend.tolerance must be set",
+         locate("planner.blend.tolerance"));
+  const MachineConfig& machine = config.machine;
+  if (!(machine.carriage_min < machine.carriage_max))
+    fail("machine.carriage_min (" + number_text(machine.carriage_min) +
+             ") must be below machine.carriage_max (" + number_text(machine.carriage_max) + ")",
+         locate("machine.carriage_max"));
+  if (machine.kinematics == Kinematics::delta) {
+    static const char* const towers[] = {"A", "B", "C"};
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double arm = machine.arm_length + machine.arm_length_trim[i];
+      const double radius = machine.delta_radius + machine.tower_radius_trim[i];
+      if (!(arm > radius) || !(radius > 0.0))
+        fail("tower " + std::string(towers[i]) + ": machine.arm_length with trim (" +
+                 number_text(arm) + " mm) must exceed machine.delta_radius with trim (" +
+                 number_text(radius) + " mm), which must be positive",
+             locate("machine.arm_length"));
+    }
+  }
+  if (!(config.planner.collinear_angle < config.planner.reversal_angle))
+    fail("planner.collinear_angle must be below planner.reversal_angle",
+         locate("planner.collinear_angle"));
+}
+
+// Reads one mapping of the YAML tree into `config`, recursing into sections.
+class Loader {
+ public:
+  Loader(Config& config, Origin origin) : config_(config), origin_(std::move(origin)) {}
+
+  void read_document(const YAML::Node& root) {
+    if (root.IsNull()) return;
+    if (!root.IsMap())
+      fail("expected a mapping of sections (" + join(children("")) + ")", origin_.at(root));
+    read_map(root, "");
+    if (seen_.count("planner.blend.delta") != 0 && seen_.count("planner.blend.tolerance") != 0)
+      fail("planner.blend.delta and planner.blend.tolerance exclude each other; give one",
+           locate("planner.blend.tolerance"));
+  }
+
+  // Where `key` was given, or the file alone if it was not.
+  SourceLocation locate(const std::string& key) const {
+    const auto found = seen_.find(key);
+    return found != seen_.end() ? found->second : SourceLocation{origin_.file, 0, 0, ""};
+  }
+
+ private:
+  void read_map(const YAML::Node& map, const std::string& section) {
+    for (const auto& pair : map) {
+      const YAML::Node& key_node = pair.first;
+      const YAML::Node& value = pair.second;
+      if (!key_node.IsScalar())
+        fail("keys must be plain names" + in_section(section), origin_.at(key_node));
+      const std::string name = key_node.Scalar();
+      const std::string full = section.empty() ? name : section + "." + name;
+      const Entry* entry = find_entry(full);
+      const bool section_name = entry == nullptr && is_section(full);
+      if (entry == nullptr && !section_name) {
+        const std::string what = section.empty() ? "unknown section '" : "unknown key '";
+        const std::string valid = section.empty() ? "; valid sections: " : "; valid keys there: ";
+        fail(what + name + "'" + in_section(section) + valid + join(children(section)),
+             origin_.at(key_node));
+      }
+      const auto previous = seen_.find(full);
+      if (previous != seen_.end())
+        fail("duplicate key '" + full + "' (first given at line " +
+                 std::to_string(previous->second.line) + ")",
+             origin_.at(key_node));
+      seen_[full] = origin_.at(section_name ? key_node : value);
+      if (entry != nullptr && value.IsNull()) {
+        // An empty value has no useful mark of its own (yaml-cpp puts it at the next token).
+        fail(full + ": missing value", origin_.at(key_node));
+      } else if (entry != nullptr) {
+        entry->set(config_, value, origin_);
+      } else if (value.IsMap()) {
+        read_map(value, full);
+      } else if (!value.IsNull()) {
+        fail("'" + full + "' is a section: expected a mapping of " + join(children(full)),
+             origin_.at(value));
+      }
+    }
+  }
+
+  static std::string in_section(const std::string& section) {
+    return section.empty() ? "" : " in section '" + section + "'";
+  }
+
+  Config& config_;
+  Origin origin_;
+  std::map<std::string, SourceLocation> seen_;
+};
+
+std::string trim(const std::string& text) {
+  const std::size_t first = text.find_first_not_of(" \t");
+  if (first == std::string::npos) return {};
+  const std::size_t last = text.find_last_not_of(" \t");
+  return text.substr(first, last - first + 1);
+}
+
+}  // namespace
+
+Config load_config_string(const std::string& yaml, const std::string& display_name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    SourceLocation where{display_name, 0, 0, ""};
+    if (e.mark.line >= 0) where.line = static_cast<std::size_t>(e.mark.line) + 1;
+    if (e.mark.column >= 0) where.column = static_cast<std::size_t>(e.mark.column) + 1;
+    fail("YAML syntax error: " + e.msg, where);
+  }
+  Config config = default_config();
+  Loader loader(config, Origin{display_name, ""});
+  loader.read_document(root);
+  check_consistency(config, [&loader](const std::string& key) { return loader.locate(key); });
+  return config;
+}
+
+Config load_config_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("cannot open configuration file", SourceLocation{path, 0, 0, ""});
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) fail("read error", SourceLocation{path, 0, 0, ""});
+  return load_config_string(text.str(), path);
+}
+
+void apply_override(Config& config, const std::string& assignment) {
+  const SourceLocation where{"", 0, 0, "--set " + assignment};
+  const std::size_t equals = assignment.find('=');
+  if (equals == std::string::npos) fail("expected KEY=VALUE", where);
+  const std::string key = trim(assignment.substr(0, equals));
+  std::string value = trim(assignment.substr(equals + 1));
+  const Entry* entry = find_entry(key);
+  if (entry == nullptr) {
+    // List the keys of the deepest known section the key starts in, or all keys.
+    std::string section = key;
+    while (!section.empty() && !is_section(section)) {
+      const std::size_t dot = section.rfind('.');
+      section = dot == std::string::npos ? "" : section.substr(0, dot);
+    }
+    std::vector<std::string> valid;
+    for (const std::string& candidate : config_keys())
+      if (section.empty() || candidate.compare(0, section.size() + 1, section + ".") == 0)
+        valid.push_back(candidate);
+    const std::string what = section == key ? "' is a section, not a key" : "' is not a key";
+    fail("'" + key + what + "; valid keys" + (section.empty() ? "" : " in '" + section + "'") +
+             ": " + join(valid),
+         where);
+  }
+  if (value.empty()) fail(key + ": missing value", where);
+  if (entry->is_list && value.front() != '[') value = "[" + value + "]";
+  YAML::Node node;
+  try {
+    node = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    fail(key + ": value is not valid YAML: " + e.msg, where);
+  }
+  Config updated = config;
+  entry->set(updated, node, Origin{"", assignment});
+  config = updated;
+}
+
+void validate(const Config& config) {
+  // Re-check every value through its parser, so that hand-built structs get the same checks.
+  Config scratch = config;
+  for (const Entry& entry : entries()) {
+    const std::string text = entry.text(config);
+    if (text == "null") continue;
+    entry.set(scratch, YAML::Load(text), Origin{"", entry.key + "=" + text});
+  }
+  check_consistency(config, [](const std::string&) { return SourceLocation{}; });
+}
+
+std::vector<std::string> config_keys() {
+  std::vector<std::string> keys;
+  for (const Entry& entry : entries()) keys.push_back(entry.key);
+  return keys;
+}
+
+std::vector<std::pair<std::string, std::string>> flatten(const Config& config) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const Entry& entry : entries()) out.emplace_back(entry.key, entry.text(config));
+  return out;
+}
+
+std::string to_yaml(const Config& config) {
+  std::string out = "# steadyfeed effective configuration\n";
+  std::vector<std::string> open;  // sections of the previous key
+  for (const auto& [key, text] : flatten(config)) {
+    if (text == "null") continue;
+    std::vector<std::string> parts;
+    std::size_t begin = 0;
+    for (std::size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', begin)) {
+      parts.push_back(key.substr(begin, dot - begin));
+      begin = dot + 1;
+    }
+    std::size_t common = 0;
+    while (common < open.size() && common < parts.size() && open[common] == parts[common])
+      ++common;
+    for (std::size_t depth = common; depth < parts.size(); ++depth)
+      out += std::string(2 * depth, ' ') + parts[depth] + ":\n";
+    out += std::string(2 * parts.size(), ' ') + key.substr(begin) + ": " + text + "\n";
+    open = parts;
+  }
+  return out;
+}
+
+std::string find_default_config_near(const std::string& executable_path) {
+  namespace fs = std::filesystem;
+  if (executable_path.empty()) return {};
+  std::error_code error;
+  const fs::path exe = fs::absolute(fs::path(executable_path), error).lexically_normal();
+  if (error) return {};
+  auto is_file = [](const fs::path& path) {
+    std::error_code ignored;
+    return fs::is_regular_file(path, ignored);
+  };
+  fs::path dir = exe.parent_path();
+  const fs::path local = dir / "config" / "default.yaml";
+  if (is_file(local)) return local.string();
+  const fs::path installed = dir.parent_path() / "share" / "steadyfeed" / "default.yaml";
+  if (is_file(installed)) return installed.string();
+  constexpr int kParentLevels = 6;
+  for (int level = 0; level < kParentLevels && dir.has_relative_path(); ++level) {
+    dir = dir.parent_path();
+    const fs::path candidate = dir / "config" / "default.yaml";
+    if (is_file(candidate)) return candidate.string();
+  }
+  return {};
+}
+
+std::string find_default_config(const std::string& argv0) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path self = fs::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const std::string found = find_default_config_near(self.string());
+    if (!found.empty()) return found;
+  }
+  std::vector<fs::path> programs;
+  if (argv0.find('/') != std::string::npos) {
+    programs.emplace_back(argv0);
+  } else if (!argv0.empty()) {
+    const char* path_variable = std::getenv("PATH");
+    std::istringstream dirs(path_variable != nullptr ? path_variable : "");
+    std::string dir;
+    while (std::getline(dirs, dir, ':')) {
+      const fs::path candidate = fs::path(dir.empty() ? "." : dir) / argv0;
+      std::error_code ignored;
+      if (fs::is_regular_file(candidate, ignored)) {
+        programs.push_back(candidate);
+        break;
+      }
+    }
+  }
+  for (const fs::path& program : programs) {
+    std::string found = find_default_config_near(program.string());
+    if (!found.empty()) return found;
+    const fs::path resolved = fs::canonical(program, error);  // through symlinks
+    if (!error) found = find_default_config_near(resolved.string());
+    if (!found.empty()) return found;
+  }
+  return {};
+}
+
+}  // namespace steadyfeed
