@@ -46,14 +46,18 @@ bool operator==(const GcodeConfig& a, const GcodeConfig& b) {
   return a.arc_tolerance == b.arc_tolerance && a.skip_malformed == b.skip_malformed;
 }
 
-bool operator==(const OutputConfig& a, const OutputConfig& b) { return a.format == b.format; }
+bool operator==(const OutputConfig& a, const OutputConfig& b) {
+  return a.format == b.format;
+}
 
 bool operator==(const Config& a, const Config& b) {
   return a.machine == b.machine && a.planner == b.planner && a.gcode == b.gcode &&
          a.output == b.output;
 }
 
-Config default_config() { return Config{}; }
+Config default_config() {
+  return Config{};
+}
 
 namespace {
 
@@ -101,8 +105,8 @@ std::string number_text(double x) {
 std::string Range::text() const {
   if (high == kInfinity) return (low_open ? "> " : ">= ") + number_text(low);
   if (low == -kInfinity) return (high_open ? "< " : "<= ") + number_text(high);
-  return std::string("in ") + (low_open ? "(" : "[") + number_text(low) + ", " +
-         number_text(high) + (high_open ? ")" : "]");
+  return std::string("in ") + (low_open ? "(" : "[") + number_text(low) + ", " + number_text(high) +
+         (high_open ? ")" : "]");
 }
 
 constexpr Range kAnyValue{-kInfinity, kInfinity, true, true};
@@ -116,16 +120,18 @@ std::string join(const std::vector<std::string>& words) {
 }
 
 // A plain (unquoted) scalar, i.e. one YAML may resolve to a number or a bool.
-bool is_plain_scalar(const YAML::Node& node) { return node.IsScalar() && node.Tag() != "!"; }
+bool is_plain_scalar(const YAML::Node& node) {
+  return node.IsScalar() && node.Tag() != "!";
+}
 
 double parse_number(const YAML::Node& node, const std::string& key, const Origin& origin) {
   if (node.IsNull()) fail(key + ": missing value, expected a number", origin.at(node));
   if (!node.IsScalar()) fail(key + ": expected a number, got a list or mapping", origin.at(node));
-  if (!is_plain_scalar(node)) fail(key + ": expected a number, got a quoted string", origin.at(node));
+  if (!is_plain_scalar(node))
+    fail(key + ": expected a number, got a quoted string", origin.at(node));
   const std::string& text = node.Scalar();
-  static const std::vector<std::string> yaml_infinities = {".inf", ".Inf", ".INF", "+.inf",
-                                                           "+.Inf", "+.INF", "-.inf", "-.Inf",
-                                                           "-.INF"};
+  static const std::vector<std::string> yaml_infinities = {
+      ".inf", ".Inf", ".INF", "+.inf", "+.Inf", "+.INF", "-.inf", "-.Inf", "-.INF"};
   static const std::vector<std::string> yaml_nans = {".nan", ".NaN", ".NAN"};
   double value = 0.0;
   if (std::find(yaml_infinities.begin(), yaml_infinities.end(), text) != yaml_infinities.end()) {
@@ -152,10 +158,10 @@ void check_range(double value, const Range& range, const char* unit, const std::
 
 // One configuration key: how to set it from a YAML node and how to print it.
 struct Entry {
-  std::string key;                                                   // dotted name
-  bool is_list = false;                                              // a flow sequence
+  std::string key;                                                     // dotted name
+  bool is_list = false;                                                // a flow sequence
   std::function<void(Config&, const YAML::Node&, const Origin&)> set;  // parse, check, store
-  std::function<std::string(const Config&)> text;                    // YAML text; "null" if unset
+  std::function<std::string(const Config&)> text;                      // YAML text; "null" if unset
 };
 
 // `field` is a generic lambda returning a reference to the member, for const and non-const Config.
@@ -164,7 +170,7 @@ Entry number_entry(std::string key, Field field, Range range, const char* unit) 
   Entry entry;
   entry.key = key;
   entry.set = [key, field, range, unit](Config& config, const YAML::Node& node,
-                                         const Origin& origin) {
+                                        const Origin& origin) {
     const double value = parse_number(node, key, origin);
     check_range(value, range, unit, key, origin.at(node));
     field(config) = value;
@@ -179,12 +185,12 @@ Entry list_entry(std::string key, Field field, Range range, const char* unit) {
   entry.key = key;
   entry.is_list = true;
   entry.set = [key, field, range, unit](Config& config, const YAML::Node& node,
-                                         const Origin& origin) {
+                                        const Origin& origin) {
     if (!node.IsSequence())
       fail(key + ": expected a list of 3 numbers " + unit + ", e.g. [0, 0, 0]", origin.at(node));
     if (node.size() != 3)
-      fail(key + ": expected a list of 3 numbers " + unit + ", got " +
-               std::to_string(node.size()),
+      fail(key + ": expected a list of 3 numbers " + unit + ", got " + std::to_string(node.size()) +
+               " entries",
            origin.at(node));
     std::array<double, 3> values{};
     for (std::size_t i = 0; i < 3; ++i) {
@@ -271,14 +277,14 @@ const std::vector<Entry>& entries() {
         "machine.kinematics", [](auto& c) -> auto& { return c.machine.kinematics; },
         {{"delta", Kinematics::delta}, {"cartesian", Kinematics::cartesian}}));
     t.push_back(number_entry(
-        "machine.delta_radius", [](auto& c) -> auto& { return c.machine.delta_radius; },
-        kPositive, "[mm]"));
+        "machine.delta_radius", [](auto& c) -> auto& { return c.machine.delta_radius; }, kPositive,
+        "[mm]"));
     t.push_back(number_entry(
         "machine.arm_length", [](auto& c) -> auto& { return c.machine.arm_length; }, kPositive,
         "[mm]"));
     t.push_back(list_entry(
-        "machine.tower_angles", [](auto& c) -> auto& { return c.machine.tower_angles; },
-        kAnyValue, "[deg]"));
+        "machine.tower_angles", [](auto& c) -> auto& { return c.machine.tower_angles; }, kAnyValue,
+        "[deg]"));
     t.push_back(list_entry(
         "machine.tower_radius_trim", [](auto& c) -> auto& { return c.machine.tower_radius_trim; },
         kAnyValue, "[mm]"));
@@ -292,11 +298,11 @@ const std::vector<Entry>& entries() {
         "machine.carriage_offsets", [](auto& c) -> auto& { return c.machine.carriage_offsets; },
         kAnyValue, "[mm]"));
     t.push_back(number_entry(
-        "machine.carriage_min", [](auto& c) -> auto& { return c.machine.carriage_min; },
-        kAnyValue, "[mm]"));
+        "machine.carriage_min", [](auto& c) -> auto& { return c.machine.carriage_min; }, kAnyValue,
+        "[mm]"));
     t.push_back(number_entry(
-        "machine.carriage_max", [](auto& c) -> auto& { return c.machine.carriage_max; },
-        kAnyValue, "[mm]"));
+        "machine.carriage_max", [](auto& c) -> auto& { return c.machine.carriage_max; }, kAnyValue,
+        "[mm]"));
     t.push_back(number_entry(
         "machine.min_arm_angle", [](auto& c) -> auto& { return c.machine.min_arm_angle; },
         Range{0.0, 90.0, false, true}, "[deg]"));
@@ -305,8 +311,7 @@ const std::vector<Entry>& entries() {
         kPositive, "[mm/s]"));
     t.push_back(number_entry(
         "machine.max_joint_acceleration",
-        [](auto& c) -> auto& { return c.machine.max_joint_acceleration; }, kPositive,
-        "[mm/s^2]"));
+        [](auto& c) -> auto& { return c.machine.max_joint_acceleration; }, kPositive, "[mm/s^2]"));
     t.push_back(number_entry(
         "machine.max_acceleration", [](auto& c) -> auto& { return c.machine.max_acceleration; },
         kPositive, "[mm/s^2]"));
@@ -314,16 +319,16 @@ const std::vector<Entry>& entries() {
         "machine.max_speed", [](auto& c) -> auto& { return c.machine.max_speed; }, kPositive,
         "[mm/s]"));
     t.push_back(number_entry(
-        "planner.servo_period", [](auto& c) -> auto& { return c.planner.servo_period; },
-        kPositive, "[s]"));
+        "planner.servo_period", [](auto& c) -> auto& { return c.planner.servo_period; }, kPositive,
+        "[s]"));
     t.push_back(number_entry(
         "planner.speed", [](auto& c) -> auto& { return c.planner.speed; }, kPositive, "[mm/s]"));
     t.push_back(number_entry(
-        "planner.acceleration", [](auto& c) -> auto& { return c.planner.acceleration; },
-        kPositive, "[mm/s^2]"));
+        "planner.acceleration", [](auto& c) -> auto& { return c.planner.acceleration; }, kPositive,
+        "[mm/s^2]"));
     t.push_back(number_entry(
-        "planner.travel_speed", [](auto& c) -> auto& { return c.planner.travel_speed; },
-        kPositive, "[mm/s]"));
+        "planner.travel_speed", [](auto& c) -> auto& { return c.planner.travel_speed; }, kPositive,
+        "[mm/s]"));
     t.push_back(enum_entry<StepperKind>(
         "planner.stepper", [](auto& c) -> auto& { return c.planner.stepper; },
         {{"taylor", StepperKind::taylor}, {"exact", StepperKind::exact}}));
@@ -342,28 +347,28 @@ const std::vector<Entry>& entries() {
     t.push_back(number_entry(
         "planner.merge_distance", [](auto& c) -> auto& { return c.planner.merge_distance; },
         kNonNegative, "[mm]"));
-    t.push_back(enum_entry<BlendShape>(
-        "planner.blend.shape", [](auto& c) -> auto& { return c.planner.blend.shape; },
-        {{"parabola", BlendShape::parabola},
-         {"rational", BlendShape::rational},
-         {"circular", BlendShape::circular}}));
+    t.push_back(enum_entry<BlendShape>("planner.blend.shape",
+                                       [](auto& c) -> auto& { return c.planner.blend.shape; },
+                                       {{"parabola", BlendShape::parabola},
+                                        {"rational", BlendShape::rational},
+                                        {"circular", BlendShape::circular}}));
     t.push_back(blend_size_entry(
         "planner.blend.delta", [](auto& c) -> auto& { return c.planner.blend.delta; },
-        [](Config& c) -> auto& { return c.planner.blend.tolerance; }));
+        [](Config & c) -> auto& { return c.planner.blend.tolerance; }));
     t.push_back(blend_size_entry(
         "planner.blend.tolerance", [](auto& c) -> auto& { return c.planner.blend.tolerance; },
-        [](Config& c) -> auto& { return c.planner.blend.delta; }));
+        [](Config & c) -> auto& { return c.planner.blend.delta; }));
     t.push_back(number_entry(
         "planner.blend.weight", [](auto& c) -> auto& { return c.planner.blend.weight; },
         kNonNegative, "[-]"));
     t.push_back(number_entry(
         "gcode.arc_tolerance", [](auto& c) -> auto& { return c.gcode.arc_tolerance; }, kPositive,
         "[mm]"));
-    t.push_back(bool_entry("gcode.skip_malformed",
-                           [](auto& c) -> auto& { return c.gcode.skip_malformed; }));
-    t.push_back(enum_entry<OutputFormat>(
-        "output.format", [](auto& c) -> auto& { return c.output.format; },
-        {{"csv", OutputFormat::csv}, {"bin", OutputFormat::bin}}));
+    t.push_back(bool_entry(
+        "gcode.skip_malformed", [](auto& c) -> auto& { return c.gcode.skip_malformed; }));
+    t.push_back(enum_entry<OutputFormat>("output.format",
+                                         [](auto& c) -> auto& { return c.output.format; },
+                                         {{"csv", OutputFormat::csv}, {"bin", OutputFormat::bin}}));
     return t;
   }();
   return table;
@@ -384,7 +389,8 @@ bool is_section(const std::string& name) {
   return false;
 }
 
-// The names directly inside `section` ("" is the top level), subsections marked, in table order.
+// The names directly inside `section` ("" is the top level, where all are sections), subsections
+// marked below the top level, in table order.
 std::vector<std::string> children(const std::string& section) {
   const std::string prefix = section.empty() ? "" : section + ".";
   std::vector<std::string> names;
@@ -392,7 +398,9 @@ std::vector<std::string> children(const std::string& section) {
     if (entry.key.compare(0, prefix.size(), prefix) != 0) continue;
     const std::string rest = entry.key.substr(prefix.size());
     const std::size_t dot = rest.find('.');
-    const std::string name = dot == std::string::npos ? rest : rest.substr(0, dot) + " (section)";
+    const std::string name = dot == std::string::npos ? rest
+                             : section.empty()        ? rest.substr(0, dot)
+                                                      : rest.substr(0, dot) + " (section)";
     if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
   }
   return names;
@@ -565,7 +573,7 @@ void apply_override(Config& config, const std::string& assignment) {
   config = updated;
 }
 
-void validate(const Config& config) {
+void validate_config(const Config& config) {
   // Re-check every value through its parser, so that hand-built structs get the same checks.
   Config scratch = config;
   for (const Entry& entry : entries()) {
@@ -600,8 +608,7 @@ std::string to_yaml(const Config& config) {
       begin = dot + 1;
     }
     std::size_t common = 0;
-    while (common < open.size() && common < parts.size() && open[common] == parts[common])
-      ++common;
+    while (common < open.size() && common < parts.size() && open[common] == parts[common]) ++common;
     for (std::size_t depth = common; depth < parts.size(); ++depth)
       out += std::string(2 * depth, ' ') + parts[depth] + ":\n";
     out += std::string(2 * parts.size(), ' ') + key.substr(begin) + ": " + text + "\n";

@@ -78,7 +78,7 @@ TEST(ConfigDefaults, PlausibleLinearDelta) {
   EXPECT_EQ(c.planner.blend.weight, 2.0);
   EXPECT_EQ(c.gcode.arc_tolerance, 0.002);
   EXPECT_FALSE(c.gcode.skip_malformed);
-  EXPECT_NO_THROW(validate(c));
+  EXPECT_NO_THROW(validate_config(c));
 }
 
 TEST(ConfigDefaults, EmptyDocumentGivesDefaults) {
@@ -98,22 +98,34 @@ std::vector<OverrideCase> override_cases() {
   return {
       {"machine.kinematics", "cartesian",
        [](const Config& c) { return c.machine.kinematics == Kinematics::cartesian; }},
-      {"machine.delta_radius", "120", [](const Config& c) { return c.machine.delta_radius == 120; }},
+      {"machine.delta_radius", "120",
+       [](const Config& c) { return c.machine.delta_radius == 120; }},
       {"machine.arm_length", "260.5",
        [](const Config& c) { return c.machine.arm_length == 260.5; }},
       {"machine.tower_angles", "[200,320,80]",
-       [](const Config& c) { return c.machine.tower_angles == A{200, 320, 80}; }},
+       [](const Config& c) {
+         return c.machine.tower_angles == A{200, 320, 80};
+       }},
       {"machine.tower_radius_trim", "0.1,-0.2,0.3",
-       [](const Config& c) { return c.machine.tower_radius_trim == A{0.1, -0.2, 0.3}; }},
+       [](const Config& c) {
+         return c.machine.tower_radius_trim == A{0.1, -0.2, 0.3};
+       }},
       {"machine.tower_angle_trim", "[0.5, 0, -0.5]",
-       [](const Config& c) { return c.machine.tower_angle_trim == A{0.5, 0, -0.5}; }},
+       [](const Config& c) {
+         return c.machine.tower_angle_trim == A{0.5, 0, -0.5};
+       }},
       {"machine.arm_length_trim", "1,2,3",
-       [](const Config& c) { return c.machine.arm_length_trim == A{1, 2, 3}; }},
+       [](const Config& c) {
+         return c.machine.arm_length_trim == A{1, 2, 3};
+       }},
       {"machine.carriage_offsets", "[-1, -2, -3]",
-       [](const Config& c) { return c.machine.carriage_offsets == A{-1, -2, -3}; }},
+       [](const Config& c) {
+         return c.machine.carriage_offsets == A{-1, -2, -3};
+       }},
       {"machine.carriage_min", "-10",
        [](const Config& c) { return c.machine.carriage_min == -10; }},
-      {"machine.carriage_max", "600", [](const Config& c) { return c.machine.carriage_max == 600; }},
+      {"machine.carriage_max", "600",
+       [](const Config& c) { return c.machine.carriage_max == 600; }},
       {"machine.min_arm_angle", "25",
        [](const Config& c) { return c.machine.min_arm_angle == 25; }},
       {"machine.max_joint_velocity", "250",
@@ -259,20 +271,20 @@ TEST(ConfigBlend, OverridesClearEachOther) {
   apply_override(c, "planner.blend.delta=0.3");
   EXPECT_EQ(c.planner.blend.delta, 0.3);
   EXPECT_FALSE(c.planner.blend.tolerance.has_value());
-  EXPECT_NO_THROW(validate(c));
+  EXPECT_NO_THROW(validate_config(c));
   apply_override(c, "planner.blend.tolerance=0.07");
   EXPECT_EQ(c.planner.blend.tolerance, 0.07);
   EXPECT_FALSE(c.planner.blend.delta.has_value());
-  EXPECT_NO_THROW(validate(c));
+  EXPECT_NO_THROW(validate_config(c));
 }
 
 TEST(ConfigBlend, ValidateWantsExactlyOne) {
   Config c = default_config();
   c.planner.blend.delta = 0.3;  // both set by hand
-  EXPECT_THROW(validate(c), Error);
+  EXPECT_THROW(validate_config(c), Error);
   c.planner.blend.delta.reset();
   c.planner.blend.tolerance.reset();
-  EXPECT_THROW(validate(c), Error);
+  EXPECT_THROW(validate_config(c), Error);
 }
 
 TEST(ConfigErrors, UnknownKeyListsValidKeysOfSection) {
@@ -330,7 +342,8 @@ TEST(ConfigErrors, WrongType) {
   expect_at(yaml_error("planner:\n  speed:\n"), 2, 3, "planner.speed");
   expect_at(yaml_error("gcode:\n  skip_malformed: maybe\n"), 2, 19, "gcode.skip_malformed");
   expect_at(yaml_error("machine:\n  tower_angles: 90\n"), 2, 17, "machine.tower_angles");
-  expect_at(yaml_error("machine:\n  tower_angles: [210, x, 90]\n"), 2, 23, "machine.tower_angles[1]");
+  expect_at(yaml_error("machine:\n  tower_angles: [210, x, 90]\n"), 2, 23,
+            "machine.tower_angles[1]");
   expect_at(yaml_error("machine: 5\n"), 1, 10, "machine");
   expect_override(override_error("planner.speed=fast"), "planner.speed=fast", "planner.speed");
   expect_override(override_error("gcode.skip_malformed=2"), "gcode.skip_malformed=2",
@@ -390,20 +403,20 @@ TEST(ConfigErrors, InconsistentSettings) {
   expect_at(yaml_error("planner:\n  collinear_angle: 176\n"), 2, 20, "planner.collinear_angle");
   Config c = default_config();
   apply_override(c, "machine.carriage_max=-1");  // checked alone: fine
-  EXPECT_THROW(validate(c), Error);
+  EXPECT_THROW(validate_config(c), Error);
   Config cartesian = default_config();
   apply_override(cartesian, "machine.kinematics=cartesian");
   apply_override(cartesian, "machine.arm_length=10");
-  EXPECT_NO_THROW(validate(cartesian));
+  EXPECT_NO_THROW(validate_config(cartesian));
 }
 
 TEST(ConfigErrors, ValidateChecksHandBuiltValues) {
   Config c = default_config();
   c.planner.speed = -3;
-  EXPECT_THROW(validate(c), Error);
+  EXPECT_THROW(validate_config(c), Error);
   c = default_config();
   c.machine.max_speed = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(validate(c), Error);
+  EXPECT_THROW(validate_config(c), Error);
 }
 
 TEST(ConfigErrors, MissingFileNamesIt) {

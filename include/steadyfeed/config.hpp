@@ -46,7 +46,7 @@ enum class OutputFormat {
 struct MachineConfig {
   // Kinematics type [-].
   Kinematics kinematics = Kinematics::delta;
-  // Horizontal distance from the centre to each carriage's arm joint minus the effector offset [mm].
+  // Centre to carriage arm joint, horizontally, minus the effector joint offset [mm].
   double delta_radius = 105.0;
   // Diagonal rod length, joint to joint [mm].
   double arm_length = 250.0;
@@ -147,7 +147,9 @@ bool operator==(const PlannerConfig& a, const PlannerConfig& b);
 bool operator==(const GcodeConfig& a, const GcodeConfig& b);
 bool operator==(const OutputConfig& a, const OutputConfig& b);
 bool operator==(const Config& a, const Config& b);
-inline bool operator!=(const Config& a, const Config& b) { return !(a == b); }
+inline bool operator!=(const Config& a, const Config& b) {
+  return !(a == b);
+}
 
 // The built-in defaults of a linear delta printer; equal to loading config/default.yaml.
 Config default_config();
@@ -156,7 +158,7 @@ Config default_config();
 // Error(ErrorKind::config) naming `path`, line and column of the offending node on a syntax error,
 // an unknown or duplicate key (the message lists the valid keys of that section), a value of the
 // wrong type, a bad enum value (the message lists the allowed ones), a value out of range, a list
-// of the wrong length, or inconsistent settings (see validate()). Setting one of
+// of the wrong length, or inconsistent settings (see validate_config()). Setting one of
 // planner.blend.delta and planner.blend.tolerance clears the other; giving both is an error.
 //
 //   Config config = load_config_file("config/default.yaml");
@@ -169,16 +171,22 @@ Config load_config_string(const std::string& yaml, const std::string& display_na
 
 // Applies one `--set KEY=VALUE` override: KEY is a dotted name from config_keys(), VALUE a YAML
 // scalar or flow sequence; a list may also be written without brackets (`1,2,3`). Checks the value
-// alone (type, enum, range, length); call validate() after the last override for the checks that
-// involve several keys. Errors quote the `--set` text.
+// alone (type, enum, range, length); call validate_config() after the last override for the checks
+// that involve several keys. Errors quote the `--set` text.
 //
 //   apply_override(config, "planner.speed=30");
 //   apply_override(config, "machine.tower_angles=[210,330,90]");
 void apply_override(Config& config, const std::string& assignment);
 
-// Checks the settings that involve several keys: carriage_min < carriage_max, arm_length >
-// delta_radius (delta), collinear_angle < reversal_angle, exactly one of blend delta/tolerance.
-void validate(const Config& config);
+// Checks a whole Config, e.g. one built in code or after the last --set: every value as the loader
+// does (type, range, finite), then the settings that involve several keys: carriage_min <
+// carriage_max, arm_length + trim > delta_radius + trim > 0 for each tower (delta kinematics),
+// collinear_angle < reversal_angle, exactly one of blend delta/tolerance. Throws
+// Error(ErrorKind::config) without a location.
+//
+//   apply_override(config, "machine.carriage_max=500");
+//   validate_config(config);
+void validate_config(const Config& config);
 
 // Every valid dotted key, in the order of config/default.yaml.
 std::vector<std::string> config_keys();
