@@ -1,6 +1,9 @@
 # Planning-time code that allocates and may throw; never called per servo tick.
 add_library(steadyfeed_io STATIC
   config.cpp
+  gcode_arc.cpp
+  gcode_lexer.cpp
+  gcode_reader.cpp
   point_list.cpp
 )
 add_library(steadyfeed::io ALIAS steadyfeed_io)

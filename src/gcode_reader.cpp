@@ -1,0 +1,637 @@
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <string_view>
+#include <utility>
+
+#include "steadyfeed/error.hpp"
+#include "steadyfeed/gcode.hpp"
+#include "steadyfeed/gcode_arc.hpp"
+#include "steadyfeed/gcode_lexer.hpp"
+
+namespace steadyfeed {
+
+using gcode::ArcGeometry;
+using gcode::ArcPlane;
+using gcode::LexedLine;
+using gcode::WordState;
+
+double Run::length() const {
+  double total = 0.0;
+  for (std::size_t k = 1; k < vertices.size(); ++k)
+    total += (vertices[k].position - vertices[k - 1].position).norm();
+  return total;
+}
+
+double Run::extrusion_per_mm() const {
+  const double l = length();
+  if (vertices.size() < 2 || l <= 0.0) return 0.0;
+  return (vertices.back().e - vertices.front().e) / l;
+}
+
+namespace {
+
+constexpr double mm_per_inch = 25.4;
+constexpr double seconds_per_minute = 60.0;
+
+enum class Motion { none, rapid, linear, clockwise, counter_clockwise, other };
+
+// G codes that change modal state we do not model and that take no axis words; reported as
+// events, but axis words on their line are still a move in the current motion mode.
+bool is_passive_g(std::int32_t code10) {
+  switch (code10) {
+    case 400: case 410: case 420: case 430: case 490:
+    case 540: case 550: case 560: case 570: case 580: case 590: case 591: case 592: case 593:
+    case 610: case 611: case 640: case 800: case 930: case 940: case 950: case 980: case 990:
+      return true;
+    default:
+      return false;
+  }
+}
+
+// G codes of the RS274NGC motion group that we cannot plan (splines, threading, probing,
+// canned cycles): later axis-only lines belong to them, not to the last G0..G3.
+bool is_other_motion_g(std::int32_t code10) {
+  if (code10 >= 810 && code10 <= 890) return true;
+  if (code10 >= 381 && code10 <= 385) return true;
+  switch (code10) {
+    case 50: case 51: case 52: case 330: case 331: case 730: case 760:
+      return true;
+    default:
+      return false;
+  }
+}
+
+std::string code_name(const gcode::CommandWord& word, std::string_view line) {
+  if (word.letter == '@') return std::string(line.substr(word.column - 1, word.length));
+  std::string name(1, word.letter);
+  name += std::to_string(word.code10 / 10);
+  if (word.code10 % 10 != 0) {
+    name += '.';
+    name += static_cast<char>('0' + word.code10 % 10);
+  }
+  return name;
+}
+
+std::string_view trim(std::string_view text) {
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r'))
+    text.remove_suffix(1);
+  return text;
+}
+
+}  // namespace
+
+class GcodeReader::Impl {
+ public:
+  explicit Impl(ParseOptions options) : options_(options) {}
+
+  std::size_t chunk_size() const { return options_.chunk_size; }
+
+  void begin(const std::string& file_name, RunSink& sink) {
+    file_ = file_name;
+    sink_ = &sink;
+    carry_.clear();
+    line_no_ = 0;
+    position_.setZero();
+    offset_.setZero();
+    e_ = 0.0;
+    e_offset_ = 0.0;
+    unit_ = 1.0;
+    absolute_ = true;
+    relative_e_ = false;
+    absolute_arc_centre_ = false;
+    plane_ = gcode::plane_xy;
+    motion_ = Motion::none;
+    other_motion_ = {};
+    feed_ = options_.default_feed;
+    feed_set_ = false;
+    feed_warned_ = false;
+    run_open_ = false;
+    current_.vertices.clear();
+    last_ = RunVertex{};
+    summary_ = GcodeSummary{};
+  }
+
+  void feed(const char* data, std::size_t size) {
+    const char* p = data;
+    const char* end = data + size;
+    while (p < end) {
+      const void* found = std::memchr(p, '\n', static_cast<std::size_t>(end - p));
+      if (found == nullptr) {
+        carry_.append(p, static_cast<std::size_t>(end - p));
+        return;
+      }
+      const char* nl = static_cast<const char*>(found);
+      if (carry_.empty()) {
+        process_line(std::string_view(p, static_cast<std::size_t>(nl - p)));
+      } else {
+        carry_.append(p, static_cast<std::size_t>(nl - p));
+        process_line(carry_);
+        carry_.clear();
+      }
+      p = nl + 1;
+    }
+  }
+
+  GcodeSummary finish() {
+    if (!carry_.empty()) {
+      process_line(carry_);
+      carry_.clear();
+    }
+    flush_run();
+    summary_.final_e = e_;
+    return std::move(summary_);
+  }
+
+ private:
+  // The line's effect on modal state, applied only when the whole line is valid so that a
+  // skipped line leaves no trace.
+  struct Modal {
+    double unit;
+    bool absolute;
+    bool relative_e;
+    bool absolute_arc_centre;
+    ArcPlane plane;
+    Motion motion;
+    gcode::CommandWord other_motion;
+    double feed;
+    bool feed_set;
+  };
+
+  [[noreturn]] void fail(const std::string& message, std::size_t column, std::string_view text) {
+    throw Error(ErrorKind::input, message,
+                SourceLocation{file_, line_no_, column, std::string(text)});
+  }
+
+  void warn(std::string message) {
+    summary_.warnings.push_back(Warning{line_no_, std::move(message)});
+    sink_->on_warning(summary_.warnings.back());
+  }
+
+  void event(const gcode::CommandWord& word, std::string_view line) {
+    Event e{code_name(word, line), line_no_, std::string(line)};
+    ++summary_.events_by_code[e.code];
+    ++summary_.events;
+    sink_->on_event(e);
+  }
+
+  void event(const char* code, std::string_view line) {
+    Event e{code, line_no_, std::string(line)};
+    ++summary_.events_by_code[e.code];
+    ++summary_.events;
+    sink_->on_event(e);
+  }
+
+  void process_line(std::string_view line) {
+    ++line_no_;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    std::size_t i = 0;
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    if (i == line.size() || line[i] == ';') return;
+    gcode::lex_line(line, lexed_);
+    if (options_.skip_malformed) {
+      try {
+        execute(line);
+      } catch (const Error& error) {
+        ++summary_.skipped_lines;
+        warn("skipped: " + error.message() +
+             (error.where().text.empty() ? "" : " (near '" + error.where().text + "')"));
+      }
+    } else {
+      execute(line);
+    }
+  }
+
+  void execute(std::string_view line) {
+    const LexedLine& w = lexed_;
+    if (!w.checksum_ok) fail("checksum mismatch", w.checksum_column, trim(line));
+    if (w.program_marker) return;
+    if (w.unclosed_comment) warn("unclosed '(' comment runs to the end of the line");
+    if (w.parameter_line) return event("#", line);
+    if (w.o_word) return event("O", line);
+
+    Modal m{unit_,  absolute_,     relative_e_, absolute_arc_centre_, plane_,
+            motion_, other_motion_, feed_,       feed_set_};
+    const gcode::CommandWord* motion_word = nullptr;
+    bool consumer = false;   // a command that takes the axis words as its own parameters
+    bool state_codes = false;
+    bool set_position = false;
+    bool clear_offsets = false;
+    bool home = false;
+    bool machine_coordinates = false;
+    for (std::size_t k = 0; k < w.command_count; ++k) {
+      const gcode::CommandWord& c = w.commands[k];
+      if (c.letter == 'G') {
+        switch (c.code10) {
+          case 0: case 10: case 20: case 30:
+            if (motion_word != nullptr)
+              fail("two motion commands on one line", c.column, line.substr(c.column - 1, c.length));
+            motion_word = &c;
+            m.motion = c.code10 == 0    ? Motion::rapid
+                       : c.code10 == 10 ? Motion::linear
+                       : c.code10 == 20 ? Motion::clockwise
+                                        : Motion::counter_clockwise;
+            break;
+          case 170: m.plane = gcode::plane_xy; state_codes = true; break;
+          case 180: m.plane = gcode::plane_zx; state_codes = true; break;
+          case 190: m.plane = gcode::plane_yz; state_codes = true; break;
+          case 200: m.unit = mm_per_inch; state_codes = true; break;
+          case 210: m.unit = 1.0; state_codes = true; break;
+          case 900: m.absolute = true; state_codes = true; break;
+          case 910: m.absolute = false; state_codes = true; break;
+          case 901: m.absolute_arc_centre = true; state_codes = true; break;
+          case 911: m.absolute_arc_centre = false; state_codes = true; break;
+          case 530: machine_coordinates = true; state_codes = true; break;
+          case 920: set_position = true; break;
+          case 921: clear_offsets = true; break;
+          case 280: home = true; break;
+          default:
+            if (is_passive_g(c.code10)) {
+              state_codes = true;
+            } else {
+              consumer = true;
+              if (is_other_motion_g(c.code10)) {
+                m.motion = Motion::other;
+                m.other_motion = c;
+              }
+            }
+        }
+      } else if (c.letter == 'M' && c.code10 == 820) {
+        m.relative_e = false;
+        state_codes = true;
+      } else if (c.letter == 'M' && c.code10 == 830) {
+        m.relative_e = true;
+        state_codes = true;
+      } else {
+        consumer = true;
+      }
+    }
+
+    const bool axis_words = w.has('X') || w.has('Y') || w.has('Z') || w.has('E') ||
+                            w.has('I') || w.has('J') || w.has('K') || w.has('R');
+    const bool motion_line =
+        motion_word != nullptr || (!consumer && !set_position && !home && axis_words);
+    const bool relevant = motion_line || set_position ||
+                          (!consumer && !home && (state_codes || w.has('F')));
+    if (relevant && w.problem != nullptr)
+      fail(w.problem, w.problem_column, line.substr(w.problem_column - 1, w.problem_length));
+    if (!relevant && w.command_count == 0 && !w.has('F') && w.word_count > 0) {
+      // Only words like S, H or D, or letters without numbers on an otherwise empty line.
+      if (w.problem != nullptr && !axis_words)
+        fail(w.problem, w.problem_column, line.substr(w.problem_column - 1, w.problem_length));
+    }
+
+    if (w.state['F' - 'A'] == WordState::value && (relevant || motion_line)) {
+      const double f = w.get('F');
+      if (!(f > 0.0)) fail("feed must be positive", w.column['F' - 'A'], trim(line));
+      m.feed = f * m.unit / seconds_per_minute;
+      m.feed_set = true;
+    }
+
+    // Everything that can fail is checked before any state changes below.
+    Eigen::Vector3d target = position_;
+    double target_e = e_;
+    static constexpr char axis_letters[3] = {'X', 'Y', 'Z'};
+    if (motion_line && (m.motion == Motion::rapid || m.motion == Motion::linear ||
+                        m.motion == Motion::clockwise || m.motion == Motion::counter_clockwise)) {
+      for (int a = 0; a < 3; ++a) {
+        if (!w.has(axis_letters[a])) continue;
+        const double v = w.get(axis_letters[a]) * m.unit;
+        target[a] = machine_coordinates ? v : (m.absolute ? v + offset_[a] : position_[a] + v);
+      }
+      if (w.has('E')) {
+        const double v = w.get('E') * m.unit;
+        target_e = (m.relative_e || !m.absolute) ? e_ + v : v + e_offset_;
+      }
+    }
+    const bool has_target = w.has('X') || w.has('Y') || w.has('Z') || w.has('E');
+    const bool is_arc = m.motion == Motion::clockwise || m.motion == Motion::counter_clockwise;
+    if (motion_line && m.motion == Motion::none)
+      fail("axis words without a motion command", first_axis_column(), trim(line));
+    if (motion_line && is_arc && (has_target || w.has('I') || w.has('J') || w.has('K') ||
+                                  w.has('R'))) {
+      prepare_arc(m, target, line);
+    }
+    if (motion_line && !is_arc && m.motion != Motion::other &&
+        (w.has('I') || w.has('J') || w.has('K') || w.has('R'))) {
+      const char letter = w.has('I') ? 'I' : w.has('J') ? 'J' : w.has('K') ? 'K' : 'R';
+      fail(std::string(1, letter) + " word in a straight move", w.column[letter - 'A'],
+           trim(line));
+    }
+    const bool moves = motion_line && m.motion != Motion::other && has_target;
+    if (moves && m.motion != Motion::rapid && !m.feed_set && options_.require_feed)
+      fail("move before any feed (F) was set", motion_word ? motion_word->column : 1, trim(line));
+
+    // Commit.
+    unit_ = m.unit;
+    absolute_ = m.absolute;
+    relative_e_ = m.relative_e;
+    absolute_arc_centre_ = m.absolute_arc_centre;
+    plane_ = m.plane;
+    motion_ = m.motion;
+    other_motion_ = m.other_motion;
+    feed_ = m.feed;
+    feed_set_ = m.feed_set;
+
+    for (std::size_t k = 0; k < w.command_count; ++k) {
+      const gcode::CommandWord& c = w.commands[k];
+      if (c.letter == 'G' && (c.code10 == 0 || c.code10 == 10 || c.code10 == 20 ||
+                              c.code10 == 30 || c.code10 == 170 || c.code10 == 180 ||
+                              c.code10 == 190 || c.code10 == 200 || c.code10 == 210 ||
+                              c.code10 == 900 || c.code10 == 910 || c.code10 == 901 ||
+                              c.code10 == 911 || c.code10 == 530 || c.code10 == 920 ||
+                              c.code10 == 921))
+        continue;
+      if (c.letter == 'M' && (c.code10 == 820 || c.code10 == 830)) continue;
+      event(c, line);
+    }
+    if (w.command_count == 0 && !motion_line && !w.has('F') && w.word_count > 0)
+      event(code_for_bare_words(), line);
+
+    if (clear_offsets) {
+      offset_.setZero();
+      e_offset_ = 0.0;
+    }
+    if (set_position) apply_set_position();
+    if (home) apply_home();
+    if (motion_line && m.motion == Motion::other) event(m.other_motion, line);
+    if (!moves) return;
+
+    if (!feed_set_ && m.motion != Motion::rapid && !feed_warned_) {
+      feed_warned_ = true;
+      warn("move before any feed (F) was set; using the default feed");
+    }
+    ++summary_.moves;
+    if (is_arc) {
+      ++summary_.arcs;
+      emit_arc(target_e);
+    } else {
+      emit_move(target, target_e);
+    }
+  }
+
+  const char* code_for_bare_words() const {
+    static const char* const names[26] = {"A", "B", "C", "D", "E", "F", "G", "H", "I",
+                                          "J", "K", "L", "M", "N", "O", "P", "Q", "R",
+                                          "S", "T", "U", "V", "W", "X", "Y", "Z"};
+    for (int k = 0; k < 26; ++k)
+      if (lexed_.state[k] != WordState::absent) return names[k];
+    return "N";
+  }
+
+  std::size_t first_axis_column() const {
+    std::size_t column = 0;
+    for (char letter : {'X', 'Y', 'Z', 'E', 'I', 'J', 'K', 'R'}) {
+      const int k = letter - 'A';
+      if (lexed_.state[k] != WordState::absent && (column == 0 || lexed_.column[k] < column))
+        column = lexed_.column[k];
+    }
+    return column == 0 ? 1 : column;
+  }
+
+  // Computes and validates the arc's centre into arc_.
+  void prepare_arc(const Modal& m, const Eigen::Vector3d& target, std::string_view line) {
+    const LexedLine& w = lexed_;
+    static constexpr char offset_letters[3] = {'I', 'J', 'K'};
+    const ArcPlane plane = m.plane;
+    const char first_letter = offset_letters[plane.first];
+    const char second_letter = offset_letters[plane.second];
+    const char normal_letter = offset_letters[plane.normal];
+    arc_.start = position_;
+    arc_.end = target;
+    arc_.plane = plane;
+    arc_.clockwise = m.motion == Motion::clockwise;
+    const double tolerance =
+        m.unit == 1.0 ? gcode::radius_tolerance_mm : gcode::radius_tolerance_inch_mm;
+    const Eigen::Vector2d p(position_[plane.first], position_[plane.second]);
+    const Eigen::Vector2d q(target[plane.first], target[plane.second]);
+    if (w.has(normal_letter))
+      fail(std::string(1, normal_letter) + " is not an offset in the selected arc plane",
+           w.column[normal_letter - 'A'], trim(line));
+    const bool offsets = w.has(first_letter) || w.has(second_letter);
+    if (w.has('R')) {
+      if (offsets)
+        fail("arc with both R and I/J/K", w.column['R' - 'A'], trim(line));
+      const double r = w.get('R') * m.unit;
+      if (!gcode::arc_centre_from_radius(p, q, r, arc_.clockwise, tolerance, arc_.centre))
+        fail((q - p).norm() <= 1e-9 ? "R arc ends where it starts"
+                                    : "arc radius too small to reach the end point",
+             w.column['R' - 'A'], trim(line));
+      return;
+    }
+    if (!offsets)
+      fail("arc without I, J, K or R", first_axis_column_or_motion(), trim(line));
+    const double a = w.has(first_letter) ? w.get(first_letter) * m.unit : 0.0;
+    const double b = w.has(second_letter) ? w.get(second_letter) * m.unit : 0.0;
+    if (m.absolute_arc_centre)
+      arc_.centre = Eigen::Vector2d(a + offset_[plane.first], b + offset_[plane.second]);
+    else
+      arc_.centre = p + Eigen::Vector2d(a, b);
+    const double r0 = (p - arc_.centre).norm();
+    const double r1 = (q - arc_.centre).norm();
+    const std::size_t column =
+        w.has(first_letter) ? w.column[first_letter - 'A'] : w.column[second_letter - 'A'];
+    if (r0 <= 0.0) fail("arc with zero radius", column, trim(line));
+    if (!gcode::arc_radii_agree(r0, r1, tolerance))
+      fail("arc end point is not on the circle (start radius " + std::to_string(r0) +
+               " mm, end radius " + std::to_string(r1) + " mm)",
+           column, trim(line));
+  }
+
+  std::size_t first_axis_column_or_motion() const {
+    for (std::size_t k = 0; k < lexed_.command_count; ++k)
+      if (lexed_.commands[k].letter == 'G' && (lexed_.commands[k].code10 == 20 ||
+                                                lexed_.commands[k].code10 == 30))
+        return lexed_.commands[k].column;
+    return first_axis_column();
+  }
+
+  void emit_arc(double target_e) {
+    arc_points_.clear();
+    if (!gcode::tessellate_arc(arc_, options_.arc_chord_tolerance, options_.max_arc_chords,
+                               arc_points_))
+      fail("arc needs more chords than max_arc_chords", 1, "");
+    // E follows the length along the arc.
+    double total = 0.0;
+    Eigen::Vector3d previous = position_;
+    for (const Eigen::Vector3d& p : arc_points_) {
+      total += (p - previous).norm();
+      previous = p;
+    }
+    const double e0 = e_;
+    const double de = target_e - e0;
+    double done = 0.0;
+    previous = position_;
+    const Eigen::Vector3d start = position_;
+    const RunKind kind = classify(start != arc_.end || arc_points_.size() > 1, de);
+    account(de, start != arc_.end || arc_points_.size() > 1);
+    for (std::size_t k = 0; k < arc_points_.size(); ++k) {
+      const Eigen::Vector3d& p = arc_points_[k];
+      done += (p - previous).norm();
+      previous = p;
+      const bool last = k + 1 == arc_points_.size();
+      const double e = last ? target_e : e0 + (total > 0.0 ? de * done / total : 0.0);
+      append(kind, p, e);
+    }
+  }
+
+  static RunKind classify(bool moved, double de) {
+    if (moved) return de > 0.0 ? RunKind::extrusion : RunKind::travel;
+    return de > 0.0 ? RunKind::unretraction : RunKind::retraction;
+  }
+
+  void account(double de, bool moved) {
+    if (moved && de > 0.0) summary_.extruded += de;
+    if (de < 0.0) summary_.retracted -= de;
+  }
+
+  void emit_move(const Eigen::Vector3d& target, double target_e) {
+    const bool moved = target != position_;
+    const double de = target_e - e_;
+    if (!moved && de == 0.0) {
+      ++summary_.zero_length_moves;
+      return;
+    }
+    const RunKind kind = classify(moved, de);
+    account(de, moved);
+    append(kind, target, target_e);
+  }
+
+  void append(RunKind kind, const Eigen::Vector3d& p, double e) {
+    if (run_open_ && current_.kind != kind) flush_run();
+    if (!run_open_) {
+      current_.kind = kind;
+      current_.vertices.push_back(last_);
+      run_open_ = true;
+    }
+    RunVertex v;
+    v.position = p;
+    v.e = e;
+    v.feed = feed_;
+    v.line = line_no_;
+    v.rapid = motion_ == Motion::rapid;
+    current_.vertices.push_back(v);
+    last_ = v;
+    position_ = p;
+    e_ = e;
+  }
+
+  void flush_run() {
+    if (!run_open_) return;
+    ++summary_.runs;
+    summary_.vertices += current_.vertices.size();
+    run_open_ = false;
+    sink_->on_run(std::move(current_));
+    current_.vertices.clear();
+  }
+
+  void apply_set_position() {
+    const LexedLine& w = lexed_;
+    static constexpr char axis_letters[3] = {'X', 'Y', 'Z'};
+    for (int a = 0; a < 3; ++a)
+      if (w.state[axis_letters[a] - 'A'] == WordState::value)
+        offset_[a] = position_[a] - w.get(axis_letters[a]) * unit_;
+    if (w.state['E' - 'A'] == WordState::value) e_offset_ = e_ - w.get('E') * unit_;
+  }
+
+  void apply_home() {
+    const LexedLine& w = lexed_;
+    const bool all = !w.has('X') && !w.has('Y') && !w.has('Z');
+    flush_run();
+    static constexpr char axis_letters[3] = {'X', 'Y', 'Z'};
+    for (int a = 0; a < 3; ++a) {
+      if (all || w.has(axis_letters[a])) {
+        position_[a] = 0.0;
+        offset_[a] = 0.0;
+      }
+    }
+    last_.position = position_;
+    last_.line = line_no_;
+  }
+
+  ParseOptions options_;
+  std::string file_;
+  RunSink* sink_ = nullptr;
+  std::string carry_;
+  std::size_t line_no_ = 0;
+  LexedLine lexed_;
+
+  Eigen::Vector3d position_ = Eigen::Vector3d::Zero();  // machine [mm]
+  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero();    // machine minus programmed [mm]
+  double e_ = 0.0;                                      // machine E [mm]
+  double e_offset_ = 0.0;                               // machine minus programmed E [mm]
+  double unit_ = 1.0;                                   // [mm per program unit]
+  bool absolute_ = true;
+  bool relative_e_ = false;
+  bool absolute_arc_centre_ = false;
+  ArcPlane plane_ = gcode::plane_xy;
+  Motion motion_ = Motion::none;
+  gcode::CommandWord other_motion_{};
+  double feed_ = 0.0;  // [mm/s]
+  bool feed_set_ = false;
+  bool feed_warned_ = false;
+
+  bool run_open_ = false;
+  Run current_;
+  RunVertex last_;
+  ArcGeometry arc_;
+  std::vector<Eigen::Vector3d> arc_points_;
+  GcodeSummary summary_;
+};
+
+GcodeReader::GcodeReader(ParseOptions options) : impl_(std::make_unique<Impl>(options)) {}
+
+GcodeReader::~GcodeReader() = default;
+
+void GcodeReader::begin(const std::string& file_name, RunSink& sink) {
+  impl_->begin(file_name, sink);
+}
+
+void GcodeReader::feed(const char* data, std::size_t size) { impl_->feed(data, size); }
+
+GcodeSummary GcodeReader::finish() { return impl_->finish(); }
+
+GcodeSummary GcodeReader::read(std::istream& in, const std::string& file_name, RunSink& sink) {
+  begin(file_name, sink);
+  const std::size_t chunk_size = impl_->chunk_size();
+  std::vector<char> buffer(chunk_size == 0 ? 1 : chunk_size);
+  while (in) {
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    const std::streamsize got = in.gcount();
+    if (got > 0) feed(buffer.data(), static_cast<std::size_t>(got));
+  }
+  if (in.bad()) throw Error(ErrorKind::input, "read error", SourceLocation{file_name, 0, 0, ""});
+  return finish();
+}
+
+namespace {
+
+class Collector : public RunSink {
+ public:
+  explicit Collector(GcodeProgram& program) : program_(program) {}
+  void on_run(Run&& run) override { program_.runs.push_back(std::move(run)); }
+  void on_event(const Event& event) override { program_.events.push_back(event); }
+
+ private:
+  GcodeProgram& program_;
+};
+
+}  // namespace
+
+GcodeProgram read_gcode(std::istream& in, const std::string& file_name,
+                        const ParseOptions& options) {
+  GcodeProgram program;
+  Collector collector(program);
+  GcodeReader reader(options);
+  program.summary = reader.read(in, file_name, collector);
+  return program;
+}
+
+GcodeProgram read_gcode_file(const std::string& path, const ParseOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorKind::input, "cannot open G-code file", SourceLocation{path, 0, 0, ""});
+  return read_gcode(in, path, options);
+}
+
+}  // namespace steadyfeed
