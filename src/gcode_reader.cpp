@@ -160,8 +160,20 @@ class GcodeReader::Impl {
   };
 
   [[noreturn]] void fail(const std::string& message, std::size_t column, std::string_view text) {
-    throw Error(ErrorKind::input, message,
-                SourceLocation{file_, line_no_, column, std::string(text)});
+    // Control bytes would vanish in a terminal; show them.
+    std::string shown;
+    for (const char c : text) {
+      const auto u = static_cast<unsigned char>(c);
+      if (u < 0x20 && c != '\t') {
+        static constexpr char hex[] = "0123456789abcdef";
+        shown += "\\x";
+        shown += hex[u >> 4];
+        shown += hex[u & 15];
+      } else {
+        shown += c;
+      }
+    }
+    throw Error(ErrorKind::input, message, SourceLocation{file_, line_no_, column, shown});
   }
 
   void warn(std::string message) {
@@ -185,6 +197,7 @@ class GcodeReader::Impl {
 
   void process_line(std::string_view line) {
     ++line_no_;
+    ++summary_.lines;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     std::size_t i = 0;
     while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
@@ -319,7 +332,10 @@ class GcodeReader::Impl {
       fail(std::string(1, letter) + " word in a straight move", w.column[letter - 'A'],
            trim(line));
     }
-    const bool moves = motion_line && m.motion != Motion::other && has_target;
+    // An arc with offsets but no end point is a full circle.
+    const bool moves = motion_line && m.motion != Motion::other &&
+                       (has_target || (is_arc && (w.has('I') || w.has('J') || w.has('K') ||
+                                                  w.has('R'))));
     if (moves && m.motion != Motion::rapid && !m.feed_set && options_.require_feed)
       fail("move before any feed (F) was set", motion_word ? motion_word->column : 1, trim(line));
 

@@ -15,6 +15,7 @@ endfunction()
 
 steadyfeed_add_test(test_segments SOURCES test_bezier.cpp test_rational_bezier.cpp
                                           test_arc_length.cpp)
+steadyfeed_add_test(test_gcode SOURCES test_gcode.cpp test_gcode_corpus.cpp)
 steadyfeed_add_test(test_config SOURCES test_config.cpp)
 steadyfeed_add_test(test_kinematics SOURCES test_kinematics.cpp)
 
