@@ -1,6 +1,7 @@
 # One Google Benchmark binary for every measurement, so that figures compare within one run.
 find_package(benchmark REQUIRED)
 add_executable(steadyfeed_bench
+  bench_gcode.cpp
   bench_segments.cpp
 )
 target_link_libraries(steadyfeed_bench PRIVATE steadyfeed::steadyfeed benchmark::benchmark_main)
