@@ -10,10 +10,18 @@ namespace {
 
 constexpr double degrees_to_radians = 3.14159265358979323846 / 180.0;
 
-bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
-bool is_alpha(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
-char to_upper(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c; }
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+bool is_digit(char c) {
+  return c >= '0' && c <= '9';
+}
+bool is_alpha(char c) {
+  return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z');
+}
+char to_upper(char c) {
+  return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c;
+}
 
 // Scans [+-]digits[.digits] at text[i]. Sets end to one past the number. Returns false if
 // there is no digit. The exponent form is not G-code: "X1E5" is X1 followed by E5.
@@ -234,7 +242,14 @@ bool is_extended_command(std::string_view line, std::size_t i, std::size_t& end)
 bool takes_text(std::int32_t m_code10) {
   // Marlin's display and file-name commands take the rest of the line as text.
   switch (m_code10) {
-    case 230: case 280: case 320: case 330: case 360: case 1170: case 1180: case 9280:
+    case 230:
+    case 280:
+    case 320:
+    case 330:
+    case 360:
+    case 1170:
+    case 1180:
+    case 9280:
       return true;
     default:
       return false;
@@ -316,9 +331,9 @@ void lex_line(std::string_view line, LexedLine& out) {
     }
     if (c == '"') {
       const void* close = std::memchr(line.data() + i + 1, '"', n - i - 1);
-      i = close == nullptr ? n
-                           : static_cast<std::size_t>(static_cast<const char*>(close) -
-                                                      line.data()) + 1;
+      i = close == nullptr
+              ? n
+              : static_cast<std::size_t>(static_cast<const char*>(close) - line.data()) + 1;
       continue;
     }
     if (!is_alpha(c)) {
@@ -333,8 +348,8 @@ void lex_line(std::string_view line, LexedLine& out) {
       std::size_t end = 0;
       if (is_extended_command(line, i, end)) {
         if (out.command_count < LexedLine::max_commands)
-          out.commands[out.command_count++] = {
-              '@', 0, static_cast<std::uint32_t>(i + 1), static_cast<std::uint32_t>(end - i)};
+          out.commands[out.command_count++] = {'@', 0, static_cast<std::uint32_t>(i + 1),
+                                               static_cast<std::uint32_t>(end - i)};
         ++out.word_count;
         return;
       }
@@ -389,10 +404,9 @@ void lex_line(std::string_view line, LexedLine& out) {
         continue;
       }
       if (out.command_count < LexedLine::max_commands)
-        out.commands[out.command_count++] = {letter,
-                                             static_cast<std::int32_t>(std::lround(value * 10.0)),
-                                             static_cast<std::uint32_t>(word_begin + 1),
-                                             static_cast<std::uint32_t>(i - word_begin)};
+        out.commands[out.command_count++] = {
+            letter, static_cast<std::int32_t>(std::lround(value * 10.0)),
+            static_cast<std::uint32_t>(word_begin + 1), static_cast<std::uint32_t>(i - word_begin)};
       if (letter == 'M' && takes_text(out.commands[out.command_count - 1].code10)) return;
       continue;
     }

@@ -40,9 +40,29 @@ enum class Motion { none, rapid, linear, clockwise, counter_clockwise, other };
 // events, but axis words on their line are still a move in the current motion mode.
 bool is_passive_g(std::int32_t code10) {
   switch (code10) {
-    case 400: case 410: case 420: case 430: case 490:
-    case 540: case 550: case 560: case 570: case 580: case 590: case 591: case 592: case 593:
-    case 610: case 611: case 640: case 800: case 930: case 940: case 950: case 980: case 990:
+    case 400:
+    case 410:
+    case 420:
+    case 430:
+    case 490:
+    case 540:
+    case 550:
+    case 560:
+    case 570:
+    case 580:
+    case 590:
+    case 591:
+    case 592:
+    case 593:
+    case 610:
+    case 611:
+    case 640:
+    case 800:
+    case 930:
+    case 940:
+    case 950:
+    case 980:
+    case 990:
       return true;
     default:
       return false;
@@ -55,7 +75,13 @@ bool is_other_motion_g(std::int32_t code10) {
   if (code10 >= 810 && code10 <= 890) return true;
   if (code10 >= 381 && code10 <= 385) return true;
   switch (code10) {
-    case 50: case 51: case 52: case 330: case 331: case 730: case 760:
+    case 50:
+    case 51:
+    case 52:
+    case 330:
+    case 331:
+    case 730:
+    case 760:
       return true;
     default:
       return false;
@@ -224,10 +250,10 @@ class GcodeReader::Impl {
     if (w.parameter_line) return event("#", line);
     if (w.o_word) return event("O", line);
 
-    Modal m{unit_,  absolute_,     relative_e_, absolute_arc_centre_, plane_,
-            motion_, other_motion_, feed_,       feed_set_};
+    Modal m{unit_,         absolute_, relative_e_, absolute_arc_centre_, plane_, motion_,
+            other_motion_, feed_,     feed_set_};
     const gcode::CommandWord* motion_word = nullptr;
-    bool consumer = false;   // a command that takes the axis words as its own parameters
+    bool consumer = false;  // a command that takes the axis words as its own parameters
     bool state_codes = false;
     bool set_position = false;
     bool clear_offsets = false;
@@ -237,28 +263,68 @@ class GcodeReader::Impl {
       const gcode::CommandWord& c = w.commands[k];
       if (c.letter == 'G') {
         switch (c.code10) {
-          case 0: case 10: case 20: case 30:
+          case 0:
+          case 10:
+          case 20:
+          case 30:
             if (motion_word != nullptr)
-              fail("two motion commands on one line", c.column, line.substr(c.column - 1, c.length));
+              fail("two motion commands on one line", c.column,
+                   line.substr(c.column - 1, c.length));
             motion_word = &c;
             m.motion = c.code10 == 0    ? Motion::rapid
                        : c.code10 == 10 ? Motion::linear
                        : c.code10 == 20 ? Motion::clockwise
                                         : Motion::counter_clockwise;
             break;
-          case 170: m.plane = gcode::plane_xy; state_codes = true; break;
-          case 180: m.plane = gcode::plane_zx; state_codes = true; break;
-          case 190: m.plane = gcode::plane_yz; state_codes = true; break;
-          case 200: m.unit = mm_per_inch; state_codes = true; break;
-          case 210: m.unit = 1.0; state_codes = true; break;
-          case 900: m.absolute = true; state_codes = true; break;
-          case 910: m.absolute = false; state_codes = true; break;
-          case 901: m.absolute_arc_centre = true; state_codes = true; break;
-          case 911: m.absolute_arc_centre = false; state_codes = true; break;
-          case 530: machine_coordinates = true; state_codes = true; break;
-          case 920: set_position = true; break;
-          case 921: clear_offsets = true; break;
-          case 280: home = true; break;
+          case 170:
+            m.plane = gcode::plane_xy;
+            state_codes = true;
+            break;
+          case 180:
+            m.plane = gcode::plane_zx;
+            state_codes = true;
+            break;
+          case 190:
+            m.plane = gcode::plane_yz;
+            state_codes = true;
+            break;
+          case 200:
+            m.unit = mm_per_inch;
+            state_codes = true;
+            break;
+          case 210:
+            m.unit = 1.0;
+            state_codes = true;
+            break;
+          case 900:
+            m.absolute = true;
+            state_codes = true;
+            break;
+          case 910:
+            m.absolute = false;
+            state_codes = true;
+            break;
+          case 901:
+            m.absolute_arc_centre = true;
+            state_codes = true;
+            break;
+          case 911:
+            m.absolute_arc_centre = false;
+            state_codes = true;
+            break;
+          case 530:
+            machine_coordinates = true;
+            state_codes = true;
+            break;
+          case 920:
+            set_position = true;
+            break;
+          case 921:
+            clear_offsets = true;
+            break;
+          case 280:
+            home = true;
+            break;
           default:
             if (is_passive_g(c.code10)) {
               state_codes = true;
@@ -281,12 +347,12 @@ class GcodeReader::Impl {
       }
     }
 
-    const bool axis_words = w.has('X') || w.has('Y') || w.has('Z') || w.has('E') ||
-                            w.has('I') || w.has('J') || w.has('K') || w.has('R');
+    const bool axis_words = w.has('X') || w.has('Y') || w.has('Z') || w.has('E') || w.has('I') ||
+                            w.has('J') || w.has('K') || w.has('R');
     const bool motion_line =
         motion_word != nullptr || (!consumer && !set_position && !home && axis_words);
-    const bool relevant = motion_line || set_position ||
-                          (!consumer && !home && (state_codes || w.has('F')));
+    const bool relevant =
+        motion_line || set_position || (!consumer && !home && (state_codes || w.has('F')));
     if (relevant && w.problem != nullptr)
       fail(w.problem, w.problem_column, line.substr(w.problem_column - 1, w.problem_length));
     if (!relevant && w.command_count == 0 && !w.has('F') && w.word_count > 0) {
@@ -322,20 +388,19 @@ class GcodeReader::Impl {
     const bool is_arc = m.motion == Motion::clockwise || m.motion == Motion::counter_clockwise;
     if (motion_line && m.motion == Motion::none)
       fail("axis words without a motion command", first_axis_column(), trim(line));
-    if (motion_line && is_arc && (has_target || w.has('I') || w.has('J') || w.has('K') ||
-                                  w.has('R'))) {
+    if (motion_line && is_arc &&
+        (has_target || w.has('I') || w.has('J') || w.has('K') || w.has('R'))) {
       prepare_arc(m, target, line);
     }
     if (motion_line && !is_arc && m.motion != Motion::other &&
         (w.has('I') || w.has('J') || w.has('K') || w.has('R'))) {
       const char letter = w.has('I') ? 'I' : w.has('J') ? 'J' : w.has('K') ? 'K' : 'R';
-      fail(std::string(1, letter) + " word in a straight move", w.column[letter - 'A'],
-           trim(line));
+      fail(std::string(1, letter) + " word in a straight move", w.column[letter - 'A'], trim(line));
     }
     // An arc with offsets but no end point is a full circle.
-    const bool moves = motion_line && m.motion != Motion::other &&
-                       (has_target || (is_arc && (w.has('I') || w.has('J') || w.has('K') ||
-                                                  w.has('R'))));
+    const bool moves =
+        motion_line && m.motion != Motion::other &&
+        (has_target || (is_arc && (w.has('I') || w.has('J') || w.has('K') || w.has('R'))));
     if (moves && m.motion != Motion::rapid && !m.feed_set && options_.require_feed)
       fail("move before any feed (F) was set", motion_word ? motion_word->column : 1, trim(line));
 
@@ -352,12 +417,11 @@ class GcodeReader::Impl {
 
     for (std::size_t k = 0; k < w.command_count; ++k) {
       const gcode::CommandWord& c = w.commands[k];
-      if (c.letter == 'G' && (c.code10 == 0 || c.code10 == 10 || c.code10 == 20 ||
-                              c.code10 == 30 || c.code10 == 170 || c.code10 == 180 ||
-                              c.code10 == 190 || c.code10 == 200 || c.code10 == 210 ||
-                              c.code10 == 900 || c.code10 == 910 || c.code10 == 901 ||
-                              c.code10 == 911 || c.code10 == 530 || c.code10 == 920 ||
-                              c.code10 == 921))
+      if (c.letter == 'G' &&
+          (c.code10 == 0 || c.code10 == 10 || c.code10 == 20 || c.code10 == 30 || c.code10 == 170 ||
+           c.code10 == 180 || c.code10 == 190 || c.code10 == 200 || c.code10 == 210 ||
+           c.code10 == 900 || c.code10 == 910 || c.code10 == 901 || c.code10 == 911 ||
+           c.code10 == 530 || c.code10 == 920 || c.code10 == 921))
         continue;
       if (c.letter == 'M' && (c.code10 == 820 || c.code10 == 830)) continue;
       event(c, line);
@@ -427,8 +491,7 @@ class GcodeReader::Impl {
            w.column[normal_letter - 'A'], trim(line));
     const bool offsets = w.has(first_letter) || w.has(second_letter);
     if (w.has('R')) {
-      if (offsets)
-        fail("arc with both R and I/J/K", w.column['R' - 'A'], trim(line));
+      if (offsets) fail("arc with both R and I/J/K", w.column['R' - 'A'], trim(line));
       const double r = w.get('R') * m.unit;
       if (!gcode::arc_centre_from_radius(p, q, r, arc_.clockwise, tolerance, arc_.centre))
         fail((q - p).norm() <= 1e-9 ? "R arc ends where it starts"
@@ -436,8 +499,7 @@ class GcodeReader::Impl {
              w.column['R' - 'A'], trim(line));
       return;
     }
-    if (!offsets)
-      fail("arc without I, J, K or R", first_axis_column_or_motion(), trim(line));
+    if (!offsets) fail("arc without I, J, K or R", first_axis_column_or_motion(), trim(line));
     const double a = w.has(first_letter) ? w.get(first_letter) * m.unit : 0.0;
     const double b = w.has(second_letter) ? w.get(second_letter) * m.unit : 0.0;
     if (m.absolute_arc_centre)
@@ -457,8 +519,8 @@ class GcodeReader::Impl {
 
   std::size_t first_axis_column_or_motion() const {
     for (std::size_t k = 0; k < lexed_.command_count; ++k)
-      if (lexed_.commands[k].letter == 'G' && (lexed_.commands[k].code10 == 20 ||
-                                                lexed_.commands[k].code10 == 30))
+      if (lexed_.commands[k].letter == 'G' &&
+          (lexed_.commands[k].code10 == 20 || lexed_.commands[k].code10 == 30))
         return lexed_.commands[k].column;
     return first_axis_column();
   }
@@ -604,9 +666,13 @@ void GcodeReader::begin(const std::string& file_name, RunSink& sink) {
   impl_->begin(file_name, sink);
 }
 
-void GcodeReader::feed(const char* data, std::size_t size) { impl_->feed(data, size); }
+void GcodeReader::feed(const char* data, std::size_t size) {
+  impl_->feed(data, size);
+}
 
-GcodeSummary GcodeReader::finish() { return impl_->finish(); }
+GcodeSummary GcodeReader::finish() {
+  return impl_->finish();
+}
 
 GcodeSummary GcodeReader::read(std::istream& in, const std::string& file_name, RunSink& sink) {
   begin(file_name, sink);

@@ -82,8 +82,7 @@ TEST(GcodeExtruderMode, SwitchBackToAbsolute) {
 
 TEST(GcodeG92, ResetEBetweenRetractionsKeepsMachineECumulative) {
   // Slic3r style: retract, reset, travel, unretract, extrude.
-  const auto p = parse(
-      "M82\nG1 X1 E2 F600\nG1 E0.5\nG92 E0\nG1 X5\nG1 E1.5\nG1 X6 E2.5\n");
+  const auto p = parse("M82\nG1 X1 E2 F600\nG1 E0.5\nG92 E0\nG1 X5\nG1 E1.5\nG1 X6 E2.5\n");
   ASSERT_EQ(p.runs.size(), 5u);
   EXPECT_EQ(p.runs[0].kind, RunKind::extrusion);
   EXPECT_EQ(p.runs[1].kind, RunKind::retraction);
@@ -222,8 +221,8 @@ TEST(GcodeLexical, LowerCaseLeadingZerosAndMultipleGWords) {
 }
 
 TEST(GcodeLexical, CommentsOfBothKinds) {
-  const auto p = parse(
-      "; full line\n(full line)\nG1 X5 (move) Y3 ; trailing X9\nG1 (a)X1(b)Y1\nG1 X2;Y7\n");
+  const auto p =
+      parse("; full line\n(full line)\nG1 X5 (move) Y3 ; trailing X9\nG1 (a)X1(b)Y1\nG1 X2;Y7\n");
   const auto moves = moves_of(p);
   ASSERT_EQ(moves.size(), 3u);
   EXPECT_EQ(moves[0].position, Eigen::Vector3d(5, 3, 0));
@@ -294,8 +293,8 @@ TEST(GcodeEvents, UnknownCommandsKeptInOrder) {
   const auto p = parse(
       "M104 S200\nT0\nM862.3 P \"COREONE\"\nG29.2\nM84 X Y E\nG1 X1 F600 M62 P1\n"
       "GET_POSITION\nO100 sub\n#<x> = 1\nM117 G1 X99\nS300\n");
-  const std::vector<std::string> codes = {"M104", "T0", "M862.3", "G29.2", "M84", "M62",
-                                          "GET_POSITION", "O", "#", "M117", "S"};
+  const std::vector<std::string> codes = {"M104",         "T0", "M862.3", "G29.2", "M84", "M62",
+                                          "GET_POSITION", "O",  "#",      "M117",  "S"};
   ASSERT_EQ(p.events.size(), codes.size());
   for (std::size_t k = 0; k < codes.size(); ++k) {
     EXPECT_EQ(p.events[k].code, codes[k]);
@@ -363,10 +362,10 @@ TEST(GcodeErrors, SkippedLineLeavesNoModalTrace) {
 
 struct ArcCase {
   const char* program;
-  int first, second, normal;   // plane axes
-  double cx, cy;               // centre in (first, second)
+  int first, second, normal;  // plane axes
+  double cx, cy;              // centre in (first, second)
   double radius;
-  double sweep;                // signed [rad]
+  double sweep;  // signed [rad]
   Eigen::Vector3d end;
 };
 
@@ -467,7 +466,7 @@ TEST(GcodeArcs, HalfCircleRWithRoundedChord) {
 TEST(GcodeArcs, LinuxCncRadiusRule) {
   const double t = gcode::radius_tolerance_mm;
   EXPECT_TRUE(gcode::arc_radii_agree(25.0, 25.0 + 0.99 * t, t));
-  EXPECT_FALSE(gcode::arc_radii_agree(25.0, 25.0 + 1.01 * t, t));  // and > 0.1 % of 25 mm
+  EXPECT_FALSE(gcode::arc_radii_agree(25.0, 25.0 + 1.01 * t, t));     // and > 0.1 % of 25 mm
   EXPECT_TRUE(gcode::arc_radii_agree(10000.0, 10000.0 + 50 * t, t));  // < 0.1 %
   EXPECT_FALSE(gcode::arc_radii_agree(100000.0, 100000.0 + 101 * t, t));
 }
@@ -495,7 +494,7 @@ TEST(GcodeStreaming, RunsReachTheSinkBeforeTheEnd) {
 TEST(GcodeStreaming, TinyChunksGiveIdenticalRuns) {
   const std::string program =
       "; header comment that is longer than a chunk\r\nM83\r\nG1 X1.25 Y2 E.5 F1200\r\n"
-      "G2 X3 Y2 I1 J0 E1 (arc)\r\nG1 E-.7\nG92 E0\nG1 X-2 Y+4\nG1 E.7\nN12 G1 X0 E1*" ;
+      "G2 X3 Y2 I1 J0 E1 (arc)\r\nG1 E-.7\nG92 E0\nG1 X-2 Y+4\nG1 E.7\nN12 G1 X0 E1*";
   ParseOptions tiny;
   tiny.chunk_size = 7;
   tiny.skip_malformed = true;

@@ -21,7 +21,9 @@ namespace {
 
 const std::string corpus = STEADYFEED_CORPUS_DIR;
 
-std::string path_of(const std::string& relative) { return corpus + "/" + relative; }
+std::string path_of(const std::string& relative) {
+  return corpus + "/" + relative;
+}
 
 // --- the naive reading ------------------------------------------------------------------
 
@@ -57,8 +59,8 @@ NaiveTotals naive_read(const std::string& file, double chord_tolerance) {
     std::string word;
     while (words >> word) {
       const char letter = static_cast<char>(std::toupper(static_cast<unsigned char>(word[0])));
-      if (word.size() > 1 && (std::isdigit(static_cast<unsigned char>(word[1])) ||
-                              word[1] == '-' || word[1] == '+' || word[1] == '.'))
+      if (word.size() > 1 && (std::isdigit(static_cast<unsigned char>(word[1])) || word[1] == '-' ||
+                              word[1] == '+' || word[1] == '.'))
         p[letter] = std::stod(word.substr(1));
     }
     const char* axes = "XYZ";
@@ -98,19 +100,24 @@ NaiveTotals naive_read(const std::string& file, double chord_tolerance) {
       const double r0 = std::hypot(pos[0] - cx, pos[1] - cy);
       const double r1 = std::hypot(target[0] - cx, target[1] - cy);
       const double r = std::max(r0, r1);
-      double sweep = std::atan2(target[1] - cy, target[0] - cx) - std::atan2(pos[1] - cy, pos[0] - cx);
+      double sweep =
+          std::atan2(target[1] - cy, target[0] - cx) - std::atan2(pos[1] - cy, pos[0] - cx);
       const bool full = std::hypot(target[0] - pos[0], target[1] - pos[1]) <= 1e-9;
       if (command == "G2") {
-        if (full) sweep = -2 * pi;
-        else if (sweep >= 0) sweep -= 2 * pi;
+        if (full)
+          sweep = -2 * pi;
+        else if (sweep >= 0)
+          sweep -= 2 * pi;
       } else {
-        if (full) sweep = 2 * pi;
-        else if (sweep <= 0) sweep += 2 * pi;
+        if (full)
+          sweep = 2 * pi;
+        else if (sweep <= 0)
+          sweep += 2 * pi;
       }
       double step = pi / 2;
       if (chord_tolerance < r) step = std::min(step, 2 * std::acos(1 - chord_tolerance / r));
-      pieces = std::max<std::size_t>(1, static_cast<std::size_t>(
-                                            std::ceil(std::abs(sweep) / step - 1e-12)));
+      pieces = std::max<std::size_t>(
+          1, static_cast<std::size_t>(std::ceil(std::abs(sweep) / step - 1e-12)));
     }
     const bool xyz = moved || arc;
     const int k = xyz ? (de > 0 ? 0 : 1) : (de > 0 ? 3 : 2);
@@ -148,17 +155,15 @@ TEST_P(SlicerFile, TotalsAgreeWithNaiveReading) {
   EXPECT_TRUE(program.summary.warnings.empty());
 }
 
-INSTANTIATE_TEST_SUITE_P(Corpus, SlicerFile,
-                         ::testing::Values("slicer/gcode-preview/benchy.gcode",
-                                           "slicer/gcode-preview/svelte-demo/benchy.gcode",
-                                           "slicer/gcode-preview/puzzle_all.gcode",
-                                           "slicer/OctoPrint/bp_case.gcode",
-                                           "slicer/Printrun/testgeometry.gcode",
-                                           "other/gcode-preview/vase.gcode",
-                                           "other/pyGCodeDecode/prusa_mini_2.gcode",
-                                           "other/pyGCodeDecode/iso10circum_1000.gcode",
-                                           "arcs/gcode-preview/screw.gcode",
-                                           "arcs/gcode-preview/benchy arcs.gcode"));
+INSTANTIATE_TEST_SUITE_P(
+    Corpus, SlicerFile,
+    ::testing::Values("slicer/gcode-preview/benchy.gcode",
+                      "slicer/gcode-preview/svelte-demo/benchy.gcode",
+                      "slicer/gcode-preview/puzzle_all.gcode", "slicer/OctoPrint/bp_case.gcode",
+                      "slicer/Printrun/testgeometry.gcode", "other/gcode-preview/vase.gcode",
+                      "other/pyGCodeDecode/prusa_mini_2.gcode",
+                      "other/pyGCodeDecode/iso10circum_1000.gcode",
+                      "arcs/gcode-preview/screw.gcode", "arcs/gcode-preview/benchy arcs.gcode"));
 
 TEST(GcodeCorpus, ArcWelderOutputExtrudesLikeItsSource) {
   const auto lines = read_gcode_file(path_of("slicer/gcode-preview/svelte-demo/benchy.gcode"));
@@ -237,8 +242,7 @@ TEST(GcodeCorpus, EveryFileParsesOrFailsWhereExpected) {
       ++failing;
       EXPECT_EQ(error.kind(), ErrorKind::input);
       EXPECT_EQ(error.where().line, expected->second.line) << error.what();
-      EXPECT_NE(error.message().find(expected->second.words), std::string::npos)
-          << error.what();
+      EXPECT_NE(error.message().find(expected->second.words), std::string::npos) << error.what();
       EXPECT_EQ(error.where().file, path_of(file));
       EXPECT_GT(error.where().column, 0u);
     }
@@ -297,7 +301,8 @@ TEST(GcodeCorpus, KlipperScriptStillYieldsMotionWhenLenient) {
 TEST(GcodeCorpus, ChecksummedLinesOfSpecialFields) {
   ParseOptions lenient;
   lenient.skip_malformed = true;
-  const auto program = read_gcode_file(path_of("hostile/gcode-parser/special-fields.gcode"), lenient);
+  const auto program =
+      read_gcode_file(path_of("hostile/gcode-parser/special-fields.gcode"), lenient);
   // N7 G1 X2.0 Y2.0 in inches is the only executed move; N8 is rejected.
   EXPECT_EQ(program.runs.back().vertices.back().position, Eigen::Vector3d(50.8, 50.8, 0));
   EXPECT_DOUBLE_EQ(program.runs.back().vertices.back().feed, 3000.0 * 25.4 / 60.0);

@@ -38,6 +38,15 @@
 // - A motion without any F seen yet uses ParseOptions::default_feed with one warning (printers
 //   start like that); with ParseOptions::require_feed it is an error, as in LinuxCNC.
 // - A "*nn" checksum is verified whenever present (XOR of all bytes before '*').
+// - A move counts as XYZ motion when any coordinate changes at all (no epsilon); a move that
+//   changes neither XYZ nor E is dropped and counted. An arc with offsets but no end words is a
+//   full circle. Chords of an arc span at most 90 degrees whatever the tolerance.
+// - A Klipper extended command is a first word of two or more letters, digits or '_' that
+//   contains '_' or is upper case with at least four characters; the rest of its line is text.
+//   M117, M118, M23, M28, M32, M33, M36 and M928 also take the rest of the line as text.
+// - G53 on a line takes its X Y Z as absolute machine coordinates. Other work offsets (G54..,
+//   G10 L2), probing (G31, G38), canned cycles and splines are events, not motion; axis-only
+//   lines after a G5.x, G33, G38.x, G73, G76 or G81..G89 are events of that command.
 // - Events do not split runs; events are handed over as they are read, so an event may reach the
 //   sink before the run that contains vertices from earlier lines. Order by line when merging.
 
@@ -64,16 +73,16 @@ enum class RunKind {
 // One vertex of a run: the state at the end of one (piece of a) move.
 struct RunVertex {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // machine position [mm]
-  double e = 0.0;          // machine extruder position, cumulative over the program [mm]
-  double feed = 0.0;       // programmed feed of the move ending here [mm/s]
-  std::size_t line = 0;    // 1-based source line of that move; 0 for the program start
-  bool rapid = false;      // the move ending here was a G0
+  double e = 0.0;        // machine extruder position, cumulative over the program [mm]
+  double feed = 0.0;     // programmed feed of the move ending here [mm/s]
+  std::size_t line = 0;  // 1-based source line of that move; 0 for the program start
+  bool rapid = false;    // the move ending here was a G0
 };
 
 // Consecutive moves of one kind. The first vertex is where the run starts (the end of the
 // previous move), so a run of n moves has n + 1 vertices; an arc counts one move per chord.
 struct Run {
-  RunKind kind = RunKind::travel;  // what the extruder does
+  RunKind kind = RunKind::travel;   // what the extruder does
   std::vector<RunVertex> vertices;  // in program order, at least 2
 
   // Extruder advance per XYZ length, (e_last - e_first) / length() [mm/mm]; 0 for no length.
@@ -122,7 +131,7 @@ struct GcodeSummary {
   std::size_t vertices = 0;           // vertices in those runs [count]
   std::size_t events = 0;             // events handed to the sink [count]
   std::map<std::string, std::size_t> events_by_code;  // event count per Event::code
-  std::vector<Warning> warnings;      // every warning, in order
+  std::vector<Warning> warnings;                      // every warning, in order
   double extruded = 0.0;   // sum of E advance over moves with XYZ motion [mm]
   double retracted = 0.0;  // sum of E decrease over all moves [mm]
   double final_e = 0.0;    // machine E at the end, cumulative [mm]

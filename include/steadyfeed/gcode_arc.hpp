@@ -25,8 +25,8 @@ inline constexpr ArcPlane plane_yz{1, 2, 0};
 
 // A circular or helical arc.
 struct ArcGeometry {
-  Eigen::Vector3d start = Eigen::Vector3d::Zero();  // start point [mm]
-  Eigen::Vector3d end = Eigen::Vector3d::Zero();    // programmed end point [mm]
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();   // start point [mm]
+  Eigen::Vector3d end = Eigen::Vector3d::Zero();     // programmed end point [mm]
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // centre in (first, second) coordinates [mm]
   ArcPlane plane = plane_xy;                         // plane of the circle
   bool clockwise = false;                            // G2 (true) or G3 (false)
