@@ -77,8 +77,9 @@ TYPED_TEST(BezierTyped, DerivativesMatchFiniteDifferences) {
     const CurveD cd(c.control_points().template cast<double>());
     const double h = 1e-5;
     for (double u : {0.05, 0.3, 0.5, 0.8, 0.95}) {
-      const auto d1 = c.derivative(static_cast<S>(u)).template cast<double>();
-      const auto d2 = c.second_derivative(static_cast<S>(u)).template cast<double>();
+      using VectorD = Eigen::Matrix<double, TypeParam::dim, 1>;
+      const VectorD d1 = c.derivative(static_cast<S>(u)).template cast<double>();
+      const VectorD d2 = c.second_derivative(static_cast<S>(u)).template cast<double>();
       const auto fd1 = ((cd.point(u + h) - cd.point(u - h)) / (2 * h)).eval();
       const auto fd2 = ((cd.derivative(u + h) - cd.derivative(u - h)) / (2 * h)).eval();
       const double scale1 = 1.0 + fd1.norm(), scale2 = 1.0 + fd2.norm();

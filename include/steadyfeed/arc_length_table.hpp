@@ -6,7 +6,9 @@
 
 #include <array>
 #include <cmath>
+#include <algorithm>
 #include <cstddef>
+#include <limits>
 
 #include "steadyfeed/gauss_legendre.hpp"
 
@@ -15,8 +17,9 @@ namespace steadyfeed {
 template <typename Scalar = double, int Capacity = 128>
 class ArcLengthTable {
  public:
-  // Relative accuracy each panel is refined to, against the curve's total length [-].
-  static constexpr double relative_tolerance = 1e-15;
+  // Accuracy the panels are refined to, relative to the curve's total length [-]. A panel whose
+  // error estimate is at the rounding level of its own length is not split further.
+  static constexpr double relative_tolerance = 1e-14;
   // Panels the range starts with before adaptive splitting.
   static constexpr int initial_panels = 4;
 
@@ -37,14 +40,18 @@ class ArcLengthTable {
       length_[i] = panel_length(start_[i], start_[i + 1]);
       error[i] = refinement_error(panel_length, start_[i], start_[i + 1], length_[i]);
     }
+    const Scalar rounding = Scalar(16) * std::numeric_limits<Scalar>::epsilon();
     while (count_ < Capacity) {
       Scalar total = 0;
       int worst = 0;
+      for (int i = 0; i < count_; ++i) total += length_[i];
+      const Scalar wanted = std::max(Scalar(relative_tolerance) * total, rounding * total);
+      // Only errors above both the target and the panel's own rounding level count.
       for (int i = 0; i < count_; ++i) {
-        total += length_[i];
-        if (error[i] > error[worst]) worst = i;
+        const Scalar excess = error[i] - std::max(wanted, rounding * length_[i]);
+        if (excess > error[worst] - std::max(wanted, rounding * length_[worst])) worst = i;
       }
-      if (error[worst] <= Scalar(relative_tolerance) * total) break;
+      if (error[worst] <= std::max(wanted, rounding * length_[worst])) break;
       // Split the worst panel in two, shifting the panels after it.
       for (int i = count_; i > worst; --i) {
         start_[i + 1] = start_[i];
