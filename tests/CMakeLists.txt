@@ -18,6 +18,7 @@ steadyfeed_add_test(test_segments SOURCES test_bezier.cpp test_rational_bezier.c
 steadyfeed_add_test(test_gcode SOURCES test_gcode.cpp test_gcode_corpus.cpp)
 steadyfeed_add_test(test_config SOURCES test_config.cpp)
 steadyfeed_add_test(test_path SOURCES test_path_builder.cpp)
+steadyfeed_add_test(test_stepper SOURCES test_stepper.cpp)
 steadyfeed_add_test(test_kinematics SOURCES test_kinematics.cpp)
 
 # Firmware builds without exceptions or RTTI: the real-time headers must compile and run there.

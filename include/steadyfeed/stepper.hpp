@@ -1,0 +1,249 @@
+#pragma once
+// The per-servo-tick interpolator: one call per tick advances the curve parameter so that the
+// tool moves at constant speed along a path, with trapezoidal ramps (paper section 3-4).
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "steadyfeed/motion_profile.hpp"
+#include "steadyfeed/path.hpp"
+
+namespace steadyfeed {
+
+// How the curve parameter is advanced.
+enum class StepperMode : std::uint8_t {
+  taylor,  // the paper's second-order Taylor update (eq. 4-5) with segment hand-over (eq. 11-13)
+  exact,   // arc length from the closed-form profile, u from s by safeguarded Newton
+};
+
+// What step() reports (0 working, 1 finished, as Ruckig numbers its results).
+enum class StepStatus : int {
+  working = 0,   // a setpoint was written and more follow
+  finished = 1,  // the setpoint written is the last one: the end point at rest
+};
+
+// One servo tick's output.
+template <typename Scalar = double>
+struct BasicSetpoint {
+  using Vector = Eigen::Matrix<Scalar, 3, 1>;
+  std::int64_t tick = 0;                 // tick index k from the start of the run
+  Scalar t = 0;                          // time k Ts [s]
+  Scalar s = 0;                          // arc length from the run's start [mm]
+  Scalar speed = 0;                      // path speed [mm/s]
+  Scalar tangential_acceleration = 0;    // d speed / dt [mm/s^2]
+  Vector position = Vector::Zero();      // tool position [mm]
+  Vector velocity = Vector::Zero();      // tool velocity [mm/s]
+  Vector acceleration = Vector::Zero();  // tool acceleration, tangential plus normal [mm/s^2]
+  std::size_t segment = 0;               // index of the segment in the path
+  Scalar u = 0;                          // parameter within that segment [-]
+};
+
+// The double-precision setpoint.
+using Setpoint = BasicSetpoint<double>;
+
+// Steps one run of a path from rest to rest. Construction validates and may throw; step() is
+// noexcept, allocates nothing, does no I/O, and its work is bounded by a constant: at most
+// Path::linear_scan + 64 segment comparisons to find the segment (binary search beyond a few
+// segments, however short they are) and Path::max_newton_steps arc-length evaluations. The
+// path must outlive the stepper.
+//
+//   Stepper stepper(path, {20.0, 100.0, 1e-3}, StepperMode::exact);
+//   Setpoint sp;
+//   while (!stepper.done()) {
+//     stepper.step(sp);
+//     send_to_drive(sp.position);
+//   }
+template <typename Scalar = double>
+class BasicStepper {
+ public:
+  using Path = BasicPath<Scalar>;
+  using Setpoint = BasicSetpoint<Scalar>;
+  using Vector = Eigen::Matrix<Scalar, 3, 1>;
+  // Segments the Taylor hand-over crosses in one tick before it falls back to a search.
+  static constexpr int max_taylor_handovers = 16;
+
+  // Throws Error(config) for non-positive settings and Error(input) for an empty path.
+  BasicStepper(const Path& path, const MotionSettings& motion, StepperMode mode)
+      : path_(&path), mode_(mode) {
+    validate(motion);
+    if (path.empty() || !(path.length() > Scalar(0)))
+      throw Error(ErrorKind::input, "cannot step an empty path");
+    profile_ = TrapezoidProfile<Scalar>(path.length(), motion);
+    reset();
+  }
+
+  // Back to the start of the run.
+  void reset() noexcept {
+    tick_ = 0;
+    segment_ = 0;
+    u_ = 0;
+    done_ = false;
+  }
+
+  // Writes the setpoint of the next tick into `out`. The first call gives the start point at
+  // t = 0; the call that returns finished gives the end point exactly, at rest. Calls after
+  // that repeat the end point.
+  StepStatus step(Setpoint& out) noexcept {
+    const std::int64_t k = std::min(tick_, profile_.ticks());
+    const auto state = profile_.at_tick(k);
+    if (k >= profile_.ticks()) {
+      write_end(out, k);
+      done_ = true;
+      return StepStatus::finished;
+    }
+    if (mode_ == StepperMode::exact) {
+      locate_exact(state.s);
+    } else if (k > 0) {
+      advance_taylor(profile_.at_tick(k - 1));
+    }
+    write(out, k, state);
+    ++tick_;
+    return StepStatus::working;
+  }
+
+  // True once the final setpoint has been produced.
+  bool done() const noexcept { return done_; }
+  // Number of setpoints a full run produces (ticks + 1, counting t = 0).
+  std::int64_t setpoint_count() const noexcept { return profile_.ticks() + 1; }
+  // The time law in use.
+  const TrapezoidProfile<Scalar>& profile() const noexcept { return profile_; }
+  // The path being stepped.
+  const Path& path() const noexcept { return *path_; }
+  // The mode chosen at construction.
+  StepperMode mode() const noexcept { return mode_; }
+
+ private:
+  // Exact mode: find the segment holding s, then u by Newton from a first-order prediction.
+  void locate_exact(Scalar s) noexcept {
+    const std::size_t i = path_->find_segment(s, segment_);
+    const auto& seg = path_->segment(i);
+    const Scalar local = s - seg.start;
+    Scalar guess;
+    if (i == segment_) {
+      const Scalar done_local = path_->arc_length(i, u_);
+      const Scalar speed = seg.jet(u_).first.norm();
+      guess = speed > Scalar(0) ? u_ + (local - done_local) / speed : local / seg.length;
+    } else {
+      guess = seg.length > Scalar(0) ? local / seg.length : Scalar(0);
+    }
+    segment_ = i;
+    u_ = path_->parameter_at(i, local, guess);
+  }
+
+  // Taylor mode: the paper's eq. 5 from the state of the previous tick, with the hand-over of
+  // eq. 11-13 when the step runs past the segment's end.
+  void advance_taylor(const typename TrapezoidProfile<Scalar>::State& prev) noexcept {
+    const Scalar ts = profile_.period();
+    const auto jet = path_->segment(segment_).jet(u_);
+    const Scalar speed = jet.first.norm();
+    if (!(speed > Scalar(0))) return;
+    const Scalar curl = jet.first.dot(jet.second) / (speed * speed * speed * speed);
+    const Scalar next = u_ + prev.v * ts / speed +
+                        ts * ts / Scalar(2) * (prev.a / speed - prev.v * prev.v * curl);
+    if (next <= Scalar(1)) {
+      u_ = std::max(next, u_);
+      return;
+    }
+    // Distance this step covers, and the part of it left on the current segment (eq. 12).
+    Scalar distance = prev.v * ts + Scalar(0.5) * prev.a * ts * ts;
+    for (int handover = 0; handover < max_taylor_handovers; ++handover) {
+      distance -= remaining_on_segment(segment_, u_);
+      if (segment_ + 1 >= path_->size()) {
+        u_ = 1;
+        return;
+      }
+      ++segment_;
+      // Eq. 11 (eq. 13 for a line): u at `distance` into the new segment.
+      const auto j0 = path_->segment(segment_).jet(Scalar(0));
+      const Scalar sp0 = j0.first.norm();
+      if (!(sp0 > Scalar(0))) {
+        u_ = 1;
+        continue;
+      }
+      const Scalar c0 = j0.first.dot(j0.second) / (sp0 * sp0 * sp0 * sp0);
+      const Scalar carried = std::max(distance, Scalar(0));
+      u_ = carried / sp0 - carried * carried / Scalar(2) * c0;
+      if (u_ <= Scalar(1)) {
+        u_ = std::max(u_, Scalar(0));
+        return;
+      }
+      u_ = 0;
+    }
+    // More very short segments than the hand-over bound: place the point by arc length.
+    const Scalar s = path_->segment(segment_).start + std::max(distance, Scalar(0));
+    segment_ = path_->find_segment(s, segment_);
+    u_ = path_->parameter_at(segment_, s - path_->segment(segment_).start, Scalar(0));
+  }
+
+  // Eq. 12: the Taylor-consistent distance from u_f to the end of segment i, the root of
+  // (c/2) d^2 - d / |b'| + (1 - u_f) = 0 nearest zero (exact for lines, where c = 0).
+  Scalar remaining_on_segment(std::size_t i, Scalar uf) const noexcept {
+    const auto j = path_->segment(i).jet(uf);
+    const Scalar speed = j.first.norm();
+    const Scalar rest = Scalar(1) - uf;
+    if (!(speed > Scalar(0))) return Scalar(0);
+    const Scalar c = j.first.dot(j.second) / (speed * speed * speed * speed);
+    const Scalar inv = Scalar(1) / speed;
+    const Scalar disc = inv * inv - Scalar(2) * c * rest;
+    // Written to avoid cancellation: d = 2 rest / (1/|b'| + sqrt(1/|b'|^2 - 2 c rest)).
+    if (disc < Scalar(0)) return rest * speed;
+    return Scalar(2) * rest / (inv + std::sqrt(disc));
+  }
+
+  void write(Setpoint& out, std::int64_t k, const typename TrapezoidProfile<Scalar>::State& st)
+      const noexcept {
+    const auto& seg = path_->segment(segment_);
+    const auto jet = seg.jet(u_);
+    const Scalar speed = jet.first.norm();
+    out.tick = k;
+    out.t = static_cast<Scalar>(k) * profile_.period();
+    out.segment = segment_;
+    out.u = u_;
+    out.position = jet.point;
+    out.speed = st.v;
+    out.tangential_acceleration = st.a;
+    out.s = mode_ == StepperMode::exact ? st.s : seg.start + path_->arc_length(segment_, u_);
+    if (speed > Scalar(0)) {
+      const Vector tangent = jet.first / speed;
+      // Curvature vector: the part of b'' normal to the tangent, over |b'|^2.
+      const Vector curvature =
+          (jet.second - jet.second.dot(tangent) * tangent) / (speed * speed);
+      out.velocity = st.v * tangent;
+      out.acceleration = st.a * tangent + st.v * st.v * curvature;
+    } else {
+      out.velocity.setZero();
+      out.acceleration.setZero();
+    }
+  }
+
+  void write_end(Setpoint& out, std::int64_t k) noexcept {
+    segment_ = path_->size() - 1;
+    u_ = 1;
+    out.tick = k;
+    out.t = static_cast<Scalar>(k) * profile_.period();
+    out.s = profile_.length();
+    out.speed = 0;
+    out.tangential_acceleration = 0;
+    out.position = path_->end_point();
+    out.velocity.setZero();
+    out.acceleration.setZero();
+    out.segment = segment_;
+    out.u = 1;
+  }
+
+  const Path* path_;
+  StepperMode mode_;
+  TrapezoidProfile<Scalar> profile_;
+  std::int64_t tick_ = 0;
+  std::size_t segment_ = 0;
+  Scalar u_ = 0;
+  bool done_ = false;
+};
+
+// The double-precision stepper.
+using Stepper = BasicStepper<double>;
+
+}  // namespace steadyfeed

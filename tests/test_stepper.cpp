@@ -1,0 +1,220 @@
+// The per-tick stepper: ripple, drift, ramps, end point, fenceposts; every distance is measured
+// from the geometry, independently of the stepper's own arc length.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "stepper_fixtures.hpp"
+
+namespace {
+
+using namespace steadyfeed;
+namespace fx = steadyfeed::test;
+
+struct RippleCase {
+  const char* name;
+  std::vector<Eigen::Vector3d> points;
+  double delta, speed;
+};
+
+std::vector<RippleCase> exact_cases() {
+  return {
+      {"four points 5 mm/s", fx::four_points(), 1.0, 5.0},
+      {"four points 10 mm/s", fx::four_points(), 1.0, 10.0},
+      {"four points 20 mm/s", fx::four_points(), 1.0, 20.0},
+      {"72-gon circle 5 mm/s", fx::polygon_circle(72, 20.0), 0.45, 5.0},
+      {"72-gon circle 20 mm/s", fx::polygon_circle(72, 20.0), 0.45, 20.0},
+      {"spiral 2000 x 0.1 mm 20 mm/s", fx::spiral(2000, 0.1), 0.45, 20.0},
+      {"150 degree corners 20 mm/s", fx::zigzag(40, 150.0, 2.0), 0.2, 20.0},
+  };
+}
+
+TEST(Stepper, ExactModeRippleBelow1e9) {
+  for (const auto& c : exact_cases()) {
+    const Path path = fx::parabola_path(c.points, c.delta);
+    const MotionSettings m{c.speed, 100.0, 1e-3};
+    const auto sps = fx::run_all(path, m, StepperMode::exact);
+    const Stepper probe(path, m, StepperMode::exact);
+    const double r = fx::ripple(path, sps, m, probe.profile());
+    std::printf("exact ripple %-32s %.3e\n", c.name, r);
+    EXPECT_LE(r, 1e-9) << c.name;
+  }
+}
+
+TEST(Stepper, TaylorModeRippleBelowPaper) {
+  // The paper reports 0.14 %, 0.27 %, 0.22 % at 5, 10, 20 mm/s on its four-point path.
+  const Path path = fx::parabola_path(fx::four_points(), 1.0);
+  const double paper[] = {0.14, 0.27, 0.22};
+  int i = 0;
+  for (double v : {5.0, 10.0, 20.0}) {
+    const MotionSettings m{v, 100.0, 1e-3};
+    const auto sps = fx::run_all(path, m, StepperMode::taylor);
+    const Stepper probe(path, m, StepperMode::taylor);
+    const double r = fx::ripple(path, sps, m, probe.profile());
+    std::printf("taylor ripple %4.0f mm/s: %.4f %% (paper %.2f %%)\n", v, 100 * r, paper[i++]);
+    EXPECT_LT(r, 0.003);
+    EXPECT_GT(r, 0.0);  // the Taylor stepper is approximate: a zero here would mean no check
+  }
+}
+
+TEST(Stepper, EndsAtTheLastPointAtRest) {
+  for (StepperMode mode : {StepperMode::exact, StepperMode::taylor}) {
+    for (const auto& c : exact_cases()) {
+      const Path path = fx::parabola_path(c.points, c.delta);
+      const auto sps = fx::run_all(path, {c.speed, 100.0, 1e-3}, mode);
+      const Setpoint& last = sps.back();
+      EXPECT_LE((last.position - c.points.back()).norm(), 1e-9) << c.name;
+      EXPECT_EQ(last.speed, 0.0);
+      EXPECT_EQ(last.velocity.norm(), 0.0);
+      EXPECT_EQ(sps.front().position, c.points.front());
+      EXPECT_EQ(sps.front().speed, 0.0);
+      // Time advances by exactly one period per setpoint.
+      for (std::size_t k = 0; k < sps.size(); ++k) ASSERT_EQ(sps[k].tick, static_cast<std::int64_t>(k));
+    }
+  }
+}
+
+TEST(Stepper, RampsKeepTangentialAccelerationWithinLimit) {
+  const Path path = fx::parabola_path(fx::four_points(), 1.0);
+  for (double v : {5.0, 20.0, 60.0}) {
+    const MotionSettings m{v, 100.0, 1e-3};
+    const auto sps = fx::run_all(path, m, StepperMode::exact);
+    // Reported tangential acceleration.
+    for (const auto& sp : sps) ASSERT_LE(std::fabs(sp.tangential_acceleration), 100.0 * (1 + 1e-9));
+    // Measured: second differences of the independently measured distance.
+    std::vector<long double> s{0};
+    for (std::size_t k = 1; k < sps.size(); ++k) s.push_back(s.back() + fx::travelled(path, sps[k - 1], sps[k]));
+    for (std::size_t k = 1; k + 1 < s.size(); ++k) {
+      const long double acc = (s[k + 1] - 2 * s[k] + s[k - 1]) / (1e-6L);
+      ASSERT_LE(std::fabs(static_cast<double>(acc)), 100.0 * (1 + 1e-6)) << "tick " << k;
+    }
+    // Speed never above cruise speed.
+    for (std::size_t k = 0; k + 1 < s.size(); ++k)
+      ASSERT_LE(static_cast<double>((s[k + 1] - s[k]) / 1e-3L), v * (1 + 1e-9)) << k;
+  }
+}
+
+TEST(Stepper, ShortPathUsesATriangle) {
+  // 1 mm at 20 mm/s and 100 mm/s^2 needs 4 mm of ramps: the peak stays below cruise.
+  const Path path = fx::parabola_path({{0, 0, 0}, {1, 0, 0}}, 1.0);
+  const MotionSettings m{20.0, 100.0, 1e-3};
+  const Stepper stepper(path, m, StepperMode::exact);
+  EXPECT_FALSE(stepper.profile().reaches_cruise());
+  EXPECT_LE(stepper.profile().peak_speed(), std::sqrt(100.0 * 1.0) * (1 + 1e-12));
+  const auto sps = fx::run_all(path, m, StepperMode::exact);
+  double vmax = 0;
+  for (const auto& sp : sps) vmax = std::max(vmax, sp.speed);
+  EXPECT_LT(vmax, 20.0);
+  EXPECT_EQ(sps.back().position, Eigen::Vector3d(1, 0, 0));
+  for (const auto& sp : sps) ASSERT_LE(std::fabs(sp.tangential_acceleration), 100.0 * (1 + 1e-9));
+}
+
+TEST(Stepper, ProfileFencePosts) {
+  const MotionSettings m{10.0, 100.0, 1e-3};
+  const TrapezoidProfile<double> p(50.0, m);
+  // Before start, at 0, at the phase boundaries, at the end, after it.
+  EXPECT_EQ(p.at(-1).s, 0.0);
+  EXPECT_EQ(p.at(0).v, 0.0);
+  EXPECT_NEAR(p.at(p.cruise_begin()).v, 10.0, 1e-12);
+  EXPECT_NEAR(p.at(p.cruise_begin()).s, 0.5, 1e-12);  // v^2 / 2a
+  EXPECT_NEAR(p.at(p.cruise_end()).v, 10.0, 1e-12);
+  EXPECT_EQ(p.at(p.duration()).s, 50.0);
+  EXPECT_EQ(p.at(p.duration() + 1).v, 0.0);
+  EXPECT_EQ(p.at_tick(p.ticks()).s, 50.0);
+  // Whole ticks, and no faster than the plain trapezoid by more than two periods.
+  EXPECT_NEAR(p.duration(), static_cast<double>(p.ticks()) * 1e-3, 1e-12);
+  const double plain = 2 * 10.0 / 100.0 + (50.0 - 1.0) / 10.0;
+  EXPECT_GE(p.duration(), plain - 1e-12);
+  EXPECT_LT(p.duration(), plain + 1e-3);
+  // Continuity across the phase boundaries.
+  for (double t : {p.cruise_begin(), p.cruise_end()}) {
+    EXPECT_NEAR(p.at(t - 1e-9).s, p.at(t + 1e-9).s, 1e-7);
+    EXPECT_NEAR(p.at(t - 1e-9).v, p.at(t + 1e-9).v, 1e-6);
+  }
+  EXPECT_LE(p.deceleration(), 100.0);
+}
+
+TEST(Stepper, HandOversAreContinuous) {
+  // Consecutive setpoints stay v Ts apart across every segment joint, in both modes.
+  const Path path = fx::parabola_path(fx::polygon_circle(72, 20.0), 0.45);
+  for (StepperMode mode : {StepperMode::exact, StepperMode::taylor}) {
+    const MotionSettings m{20.0, 100.0, 1e-3};
+    const auto sps = fx::run_all(path, m, mode);
+    const Stepper probe(path, m, mode);
+    std::size_t handovers = 0;
+    for (std::size_t k = 0; k + 1 < sps.size(); ++k) {
+      if (sps[k].segment == sps[k + 1].segment) continue;
+      ++handovers;
+      if (sps[k].t < probe.profile().cruise_begin() || sps[k + 1].t > probe.profile().cruise_end()) continue;
+      const double ds = static_cast<double>(fx::travelled(path, sps[k], sps[k + 1]));
+      EXPECT_NEAR(ds / 0.02, 1.0, mode == StepperMode::exact ? 1e-9 : 3e-3) << k;
+    }
+    EXPECT_GE(handovers, 140u);
+    // u = 0 and 1 of segments: every setpoint's u is in [0, 1] and its position on its segment.
+    for (const auto& sp : sps) {
+      ASSERT_GE(sp.u, 0.0);
+      ASSERT_LE(sp.u, 1.0);
+      ASSERT_LE((path.segment(sp.segment).point(sp.u) - sp.position).norm(), 1e-12);
+    }
+  }
+}
+
+TEST(Stepper, OutputsMatchFiniteDifferencesOfPositions) {
+  // Away from jumps in acceleration (phase boundaries, segment joints) central differences of
+  // the positions agree with the reported velocity and acceleration to O(Ts^2).
+  const Path path = fx::parabola_path(fx::four_points(), 1.0);
+  const MotionSettings m{10.0, 100.0, 1e-3};
+  const auto sps = fx::run_all(path, m, StepperMode::exact);
+  const Stepper probe(path, m, StepperMode::exact);
+  const double t1 = probe.profile().cruise_begin(), t2 = probe.profile().cruise_end();
+  std::size_t checked = 0;
+  for (std::size_t k = 1; k + 1 < sps.size(); ++k) {
+    const double t = sps[k].t;
+    if (std::fabs(t - t1) < 2e-3 || std::fabs(t - t2) < 2e-3) continue;
+    if (sps[k - 1].segment != sps[k + 1].segment) continue;
+    const Eigen::Vector3d v = (sps[k + 1].position - sps[k - 1].position) / 2e-3;
+    const Eigen::Vector3d a =
+        (sps[k + 1].position - 2 * sps[k].position + sps[k - 1].position) / 1e-6;
+    ASSERT_LE((v - sps[k].velocity).norm(), 1e-3) << k;
+    ASSERT_LE((a - sps[k].acceleration).norm(), 1e-2 * (1 + sps[k].acceleration.norm())) << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, 7000u);
+}
+
+TEST(Stepper, RejectsBadSettings) {
+  const Path path = fx::parabola_path(fx::four_points(), 1.0);
+  for (MotionSettings m : {MotionSettings{0, 100, 1e-3}, MotionSettings{-1, 100, 1e-3},
+                           MotionSettings{10, 0, 1e-3}, MotionSettings{10, -5, 1e-3},
+                           MotionSettings{10, 100, 0}, MotionSettings{10, 100, -1e-3},
+                           MotionSettings{std::nan(""), 100, 1e-3}}) {
+    EXPECT_THROW(Stepper(path, m, StepperMode::exact), Error);
+  }
+  EXPECT_THROW(Stepper(Path(), MotionSettings{}, StepperMode::exact), Error);
+}
+
+TEST(Stepper, FloatInstantiationRuns) {
+  const BasicPath<float> path = fx::parabola_path(fx::four_points(), 1.0).cast<float>();
+  const MotionSettings m{10.0, 100.0, 1e-3};
+  BasicStepper<float> stepper(path, m, StepperMode::exact);
+  BasicSetpoint<float> sp, prev;
+  double worst = 0;
+  std::int64_t k = 0;
+  const auto& prof = stepper.profile();
+  while (!stepper.done()) {
+    stepper.step(sp);
+    ASSERT_TRUE(sp.position.allFinite());
+    if (k > 0 && prev.t >= prof.cruise_begin() && sp.t <= prof.cruise_end() &&
+        prev.segment == sp.segment && path.segment(sp.segment).kind == SegmentKind::line) {
+      const double ds = (sp.position - prev.position).cast<double>().norm();
+      worst = std::max(worst, std::fabs(ds / 0.01 - 1));
+    }
+    prev = sp;
+    ++k;
+  }
+  std::printf("float exact-mode ripple on the four-point path at 10 mm/s: %.3e\n", worst);
+  EXPECT_LT(worst, 1e-2);
+  EXPECT_LE((sp.position - Eigen::Vector3f(60, 20, 0)).norm(), 1e-5f);
+}
+
+}  // namespace
