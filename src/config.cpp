@@ -329,9 +329,9 @@ const std::vector<Entry>& entries() {
     t.push_back(number_entry(
         "planner.travel_speed", [](auto& c) -> auto& { return c.planner.travel_speed; }, kPositive,
         "[mm/s]"));
-    t.push_back(enum_entry<StepperKind>(
+    t.push_back(enum_entry<StepperMode>(
         "planner.stepper", [](auto& c) -> auto& { return c.planner.stepper; },
-        {{"taylor", StepperKind::taylor}, {"exact", StepperKind::exact}}));
+        {{"taylor", StepperMode::taylor}, {"exact", StepperMode::exact}}));
     t.push_back(enum_entry<SpeedPolicy>(
         "planner.speed_policy", [](auto& c) -> auto& { return c.planner.speed_policy; },
         {{"fixed", SpeedPolicy::fixed}, {"max_feasible", SpeedPolicy::max_feasible}}));

@@ -70,7 +70,7 @@ TEST(ConfigDefaults, PlausibleLinearDelta) {
   EXPECT_EQ(c.machine.tower_angles, (std::array<double, 3>{210.0, 330.0, 90.0}));
   EXPECT_GT(c.machine.arm_length, c.machine.delta_radius);
   EXPECT_EQ(c.planner.servo_period, 0.001);
-  EXPECT_EQ(c.planner.stepper, StepperKind::exact);
+  EXPECT_EQ(c.planner.stepper, StepperMode::exact);
   EXPECT_EQ(c.planner.reversal_angle, 175.0);
   EXPECT_EQ(c.planner.merge_distance, 1e-9);
   EXPECT_FALSE(c.planner.blend.delta.has_value());
@@ -143,7 +143,7 @@ std::vector<OverrideCase> override_cases() {
       {"planner.travel_speed", "120",
        [](const Config& c) { return c.planner.travel_speed == 120; }},
       {"planner.stepper", "taylor",
-       [](const Config& c) { return c.planner.stepper == StepperKind::taylor; }},
+       [](const Config& c) { return c.planner.stepper == StepperMode::taylor; }},
       {"planner.speed_policy", "max_feasible",
        [](const Config& c) { return c.planner.speed_policy == SpeedPolicy::max_feasible; }},
       {"planner.min_corner_speed", "0",

@@ -9,6 +9,9 @@
 #include <utility>
 #include <vector>
 
+#include "steadyfeed/path_builder.hpp"
+#include "steadyfeed/stepper.hpp"
+
 namespace steadyfeed {
 
 // Which kinematics turns a tool position into joint positions.
@@ -17,23 +20,10 @@ enum class Kinematics {
   cartesian,  // joints are the x, y, z axes
 };
 
-// How the stepper advances the path parameter each servo tick.
-enum class StepperKind {
-  taylor,  // second-order Taylor step of the arc-length parameter (cheaper)
-  exact,   // arc-length table lookup (no drift)
-};
-
 // How the cruise speed is chosen.
 enum class SpeedPolicy {
   fixed,         // planner.speed everywhere; infeasible segments are reported
   max_feasible,  // the highest constant speed up to planner.speed that the machine limits allow
-};
-
-// Curve that rounds a corner.
-enum class BlendShape {
-  parabola,  // quadratic Bezier
-  rational,  // rational quadratic Bezier with middle weight planner.blend.weight
-  circular,  // circular arc tangent to both edges
 };
 
 // Setpoint stream format.
@@ -99,7 +89,7 @@ struct PlannerConfig {
   // Speed of non-extruding moves [mm/s].
   double travel_speed = 150.0;
   // Stepping method [-].
-  StepperKind stepper = StepperKind::exact;
+  StepperMode stepper = StepperMode::exact;
   // Cruise speed choice [-].
   SpeedPolicy speed_policy = SpeedPolicy::fixed;
   // Speed floor: a corner that needs a lower speed becomes an exact stop [mm/s].
