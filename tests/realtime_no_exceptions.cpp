@@ -1,18 +1,40 @@
 // Compiled with -fno-exceptions -fno-rtti: proves firmware can include the real-time headers.
-// It also runs them, so the code paths are instantiated, not just parsed.
+// It also runs them (segments, a path built segment by segment, a whole stepped run), so the
+// code paths are instantiated, not just parsed.
 #include <cmath>
 #include <cstdio>
 
 #include "steadyfeed/arc_length.hpp"
 #include "steadyfeed/bezier.hpp"
+#include "steadyfeed/path.hpp"
 #include "steadyfeed/rational_bezier.hpp"
+#include "steadyfeed/stepper.hpp"
 
 int main() {
-  const steadyfeed::QuadraticBezier<3> b(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0),
-                                         Eigen::Vector3d(1, 1, 0));
-  const steadyfeed::RationalQuadratic<3> r(b.control_points(), Eigen::Vector3d(1, 0.5, 1));
-  const double s = steadyfeed::total_length(b) + steadyfeed::total_length(r) +
-                   b.jet(0.3).second.norm() + r.jet(0.3).second.norm();
+  using namespace steadyfeed;
+  const QuadraticBezier<3> b(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0),
+                             Eigen::Vector3d(1, 1, 0));
+  const RationalQuadratic<3> r(b.control_points(), Eigen::Vector3d(1, 0.5, 1));
+  const double s = total_length(b) + total_length(r) + b.jet(0.3).second.norm() +
+                   r.jet(0.3).second.norm();
+
+  // A corner by hand: line, parabola blend, line.
+  Path path;
+  const Eigen::Vector3d v(10, 0, 0), din(1, 0, 0), dout(0, 1, 0);
+  path.append(Segment<double>::line(Eigen::Vector3d::Zero(), v - din, din));
+  path.append(Segment<double>::blend(SegmentKind::parabola, v, -din, dout, 1.0));
+  path.append(Segment<double>::line(v + dout, v + 10 * dout, dout));
+  const MotionSettings motion{20.0, 200.0, 1e-3};
+  if (Stepper::stepper_problem(path, motion) != nullptr) return 2;
+  for (StepperMode mode : {StepperMode::exact, StepperMode::taylor}) {
+    Stepper stepper(path, motion, mode, Stepper::Unchecked{});
+    Setpoint sp;
+    while (!stepper.done()) {
+      stepper.step(sp);
+      if (!sp.position.allFinite() || !sp.acceleration.allFinite()) return 3;
+    }
+    if ((sp.position - path.end_point()).norm() > 1e-9) return 4;
+  }
   std::printf("%.6f\n", s);
   return std::isfinite(s) ? 0 : 1;
 }

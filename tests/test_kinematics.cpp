@@ -17,50 +17,7 @@
 #include "steadyfeed/kinematics.hpp"
 #include "steadyfeed/linear_delta.hpp"
 
-// Counting replacements of the global allocation functions; the tests read the counter around
-// the code under test.
-namespace {
-std::atomic<long> allocation_count{0};
-}  // namespace
-
-// Out of line so that optimised builds do not inline free() next to operator new, which GCC's
-// -Wmismatched-new-delete would flag although the pair matches.
-[[gnu::noinline]] void* operator new(std::size_t size) {
-  ++allocation_count;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void* operator new[](std::size_t size) {
-  ++allocation_count;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  ++allocation_count;
-  return std::malloc(size == 0 ? 1 : size);
-}
-[[gnu::noinline]] void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  ++allocation_count;
-  return std::malloc(size == 0 ? 1 : size);
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete(void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
+#include "counting_allocator.hpp"
 
 namespace {
 
@@ -586,11 +543,11 @@ TEST(KinematicsInterfaceTest, GenericCodeServesBothMachines) {
 }
 
 TEST(KinematicsAllocationTest, CounterSeesAllocations) {
-  const long before = allocation_count.load();
+  const long before = steadyfeed::test::allocation_count();
   // A direct call, not a new-expression: the compiler may not elide it at any optimisation level.
   void* volatile raw = ::operator new(16);
   ::operator delete(raw);
-  EXPECT_EQ(allocation_count.load() - before, 1);
+  EXPECT_EQ(steadyfeed::test::allocation_count() - before, 1);
 }
 
 TEST(KinematicsAllocationTest, PerTickCallsAllocateNothing) {
@@ -599,7 +556,7 @@ TEST(KinematicsAllocationTest, PerTickCallsAllocateNothing) {
   JointState js;
   Vector3d q, back, jt, g;
   double sink = 0;
-  const long before = allocation_count.load();
+  const long before = steadyfeed::test::allocation_count();
   Eigen::internal::set_is_malloc_allowed(false);
   for (int n = 0; n < 100000; ++n) {
     const double s = 1e-4 * n;
@@ -614,7 +571,7 @@ TEST(KinematicsAllocationTest, PerTickCallsAllocateNothing) {
     sink += js.acceleration.sum() + back.sum() + g.sum();
   }
   Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_EQ(allocation_count.load() - before, 0);
+  EXPECT_EQ(steadyfeed::test::allocation_count() - before, 0);
   EXPECT_TRUE(std::isfinite(sink));
 }
 

@@ -217,4 +217,67 @@ TEST(Stepper, FloatInstantiationRuns) {
   EXPECT_LE((sp.position - Eigen::Vector3f(60, 20, 0)).norm(), 1e-5f);
 }
 
+// The trapezoid written out independently of TrapezoidProfile::at, from its phase times.
+double trapezoid_s(const TrapezoidProfile<double>& p, double t) {
+  const double t1 = p.cruise_begin(), t2 = p.cruise_end(), T = p.duration();
+  if (t <= 0) return 0;
+  if (t >= T) return p.length();
+  if (t < t1) return 0.5 * p.acceleration() * t * t;
+  const double s1 = 0.5 * p.acceleration() * t1 * t1;
+  if (t <= t2) return s1 + p.peak_speed() * (t - t1);
+  const double dt = t - t2;
+  return s1 + p.peak_speed() * (t2 - t1) + p.peak_speed() * dt - 0.5 * p.deceleration() * dt * dt;
+}
+
+TEST(Stepper, NoDriftOverOneHour) {
+  // 242 laps of a 100 x 50 mm rectangle with 1 mm blends: over 72 m, more than an hour at 20 mm/s.
+  std::vector<Eigen::Vector3d> pts{{0, 0, 0}};
+  for (int lap = 0; lap < 242; ++lap) {
+    pts.emplace_back(100, 0, 0);
+    pts.emplace_back(100, 50, 0);
+    pts.emplace_back(0, 50, 0);
+    pts.emplace_back(0, 0, 0);
+  }
+  const Path path = fx::parabola_path(pts, 1.0);
+  // Segment starts measured independently: exact line lengths, quadrature for blends.
+  std::vector<long double> start{0};
+  for (std::size_t i = 0; i < path.size(); ++i)
+    start.push_back(start.back() + fx::segment_distance(path.segment(i), 0, 1));
+  const MotionSettings m{20.0, 100.0, 1e-3};
+  for (StepperMode mode : {StepperMode::exact, StepperMode::taylor}) {
+    Stepper stepper(path, m, mode);
+    ASSERT_GE(stepper.setpoint_count(), 3600000);
+    Setpoint sp;
+    double worst = 0;
+    std::int64_t k = 0;
+    while (!stepper.done()) {
+      stepper.step(sp);
+      const auto& seg = path.segment(sp.segment);
+      long double s_geom;
+      if (seg.kind == SegmentKind::line) {
+        long double d2 = 0;
+        for (int c = 0; c < 3; ++c) {
+          const long double x = static_cast<long double>(sp.position(c)) - seg.p0(c);
+          d2 += x * x;
+        }
+        s_geom = start[sp.segment] + std::sqrt(d2);
+      } else if (k % 16 == 0) {
+        s_geom = start[sp.segment] + fx::segment_distance(seg, 0, sp.u);
+      } else {
+        ++k;
+        continue;
+      }
+      const double drift = static_cast<double>(
+          std::fabs(s_geom - trapezoid_s(stepper.profile(), static_cast<double>(k) * 1e-3)));
+      worst = std::max(worst, drift);
+      ++k;
+    }
+    std::printf("%s mode: %lld ticks, largest |s_k - s_exact(t_k)| = %.3e mm\n",
+                mode == StepperMode::exact ? "exact" : "taylor", static_cast<long long>(k), worst);
+    if (mode == StepperMode::exact) {
+      EXPECT_LE(worst, 1e-6);
+    }
+  }
+}
+
 }  // namespace

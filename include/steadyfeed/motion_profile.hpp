@@ -17,17 +17,27 @@ struct MotionSettings {
   double servo_period = 1e-3;   // time between setpoints Ts [s], > 0
 };
 
-// Throws Error(config) naming the first setting that is not a positive finite number.
-inline void validate(const MotionSettings& m) {
-  auto check = [](double v, const char* name, const char* unit) {
-    if (!(std::isfinite(v) && v > 0))
-      throw Error(ErrorKind::config, std::string(name) + " must be a positive number of " + unit +
-                                         ", got " + std::to_string(v));
-  };
-  check(m.speed, "speed", "mm/s");
-  check(m.acceleration, "acceleration", "mm/s^2");
-  check(m.servo_period, "servo period", "s");
+// The first setting that is not a positive finite number, as a message; null when all are
+// valid. noexcept, for firmware built without exceptions.
+inline const char* motion_problem(const MotionSettings& m) noexcept {
+  if (!(std::isfinite(m.speed) && m.speed > 0)) return "speed must be a positive number of mm/s";
+  if (!(std::isfinite(m.acceleration) && m.acceleration > 0))
+    return "acceleration must be a positive number of mm/s^2";
+  if (!(std::isfinite(m.servo_period) && m.servo_period > 0))
+    return "servo period must be a positive number of s";
+  return nullptr;
 }
+
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+// Throws Error(config) naming the first setting that is not a positive finite number, with the
+// value found.
+inline void validate(const MotionSettings& m) {
+  if (const char* problem = motion_problem(m))
+    throw Error(ErrorKind::config, std::string(problem) + " (got speed " + std::to_string(m.speed) +
+                                       ", acceleration " + std::to_string(m.acceleration) +
+                                       ", servo period " + std::to_string(m.servo_period) + ")");
+}
+#endif
 
 // s(t), v(t), a(t) of one run in closed form. The total time is a whole number of servo periods:
 // when the plain trapezoid would end between ticks, the deceleration is lengthened (softened) by

@@ -65,15 +65,29 @@ class BasicStepper {
   // Segments the Taylor hand-over crosses in one tick before it falls back to a search.
   static constexpr int max_taylor_handovers = 16;
 
-  // Throws Error(config) for non-positive settings and Error(input) for an empty path.
-  BasicStepper(const Path& path, const MotionSettings& motion, StepperMode mode)
-      : path_(&path), mode_(mode) {
-    validate(motion);
-    if (path.empty() || !(path.length() > Scalar(0)))
-      throw Error(ErrorKind::input, "cannot step an empty path");
-    profile_ = TrapezoidProfile<Scalar>(path.length(), motion);
+  // Tag for the constructor that trusts its input (see stepper_problem()).
+  struct Unchecked {};
+
+  // Why a path and settings cannot be stepped, or null when they can. noexcept, for firmware
+  // built without exceptions, which then uses the Unchecked constructor.
+  static const char* stepper_problem(const Path& path, const MotionSettings& motion) noexcept {
+    if (const char* problem = motion_problem(motion)) return problem;
+    if (path.empty() || !(path.length() > Scalar(0))) return "cannot step an empty path";
+    return nullptr;
+  }
+
+  // For input that stepper_problem() accepted. noexcept; allocates nothing.
+  BasicStepper(const Path& path, const MotionSettings& motion, StepperMode mode,
+               Unchecked) noexcept
+      : path_(&path), mode_(mode), profile_(path.length(), motion) {
     reset();
   }
+
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+  // Throws Error(config) for non-positive settings and Error(input) for an empty path.
+  BasicStepper(const Path& path, const MotionSettings& motion, StepperMode mode)
+      : BasicStepper(path, checked(path, motion), mode, Unchecked{}) {}
+#endif
 
   // Back to the start of the run.
   void reset() noexcept {
@@ -116,6 +130,14 @@ class BasicStepper {
   StepperMode mode() const noexcept { return mode_; }
 
  private:
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+  static const MotionSettings& checked(const Path& path, const MotionSettings& motion) {
+    validate(motion);
+    if (stepper_problem(path, motion)) throw Error(ErrorKind::input, "cannot step an empty path");
+    return motion;
+  }
+#endif
+
   // Exact mode: find the segment holding s, then u by Newton from a first-order prediction.
   void locate_exact(Scalar s) noexcept {
     const std::size_t i = path_->find_segment(s, segment_);
