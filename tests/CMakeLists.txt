@@ -19,7 +19,8 @@ steadyfeed_add_test(test_gcode SOURCES test_gcode.cpp test_gcode_corpus.cpp)
 steadyfeed_add_test(test_config SOURCES test_config.cpp)
 steadyfeed_add_test(test_path SOURCES test_path_builder.cpp)
 steadyfeed_add_test(test_stepper SOURCES test_stepper.cpp)
-steadyfeed_add_test(test_kinematics SOURCES test_kinematics.cpp)
+steadyfeed_add_test(test_realtime_alloc SOURCES test_realtime_alloc.cpp counting_allocator.cpp)
+steadyfeed_add_test(test_kinematics SOURCES test_kinematics.cpp counting_allocator.cpp)
 
 # Firmware builds without exceptions or RTTI: the real-time headers must compile and run there.
 add_executable(test_realtime_no_exceptions realtime_no_exceptions.cpp)
