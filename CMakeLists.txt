@@ -8,6 +8,7 @@ project(steadyfeed VERSION 0.1.0 DESCRIPTION "Constant-speed tool paths for depo
 option(STEADYFEED_BUILD_TESTS "Build the unit tests" ${PROJECT_IS_TOP_LEVEL})
 option(STEADYFEED_BUILD_APPS "Build planner_cli and the examples" ${PROJECT_IS_TOP_LEVEL})
 option(STEADYFEED_BUILD_BENCHMARKS "Build the Google Benchmark suite" OFF)
+option(STEADYFEED_BUILD_FUZZERS "Build libFuzzer targets (clang only)" OFF)
 option(STEADYFEED_WERROR "Treat compiler warnings as errors" OFF)
 option(STEADYFEED_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
 
@@ -53,6 +54,10 @@ endif()
 
 if(STEADYFEED_BUILD_BENCHMARKS)
   add_subdirectory(tests/benchmarks)
+endif()
+
+if(STEADYFEED_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(STEADYFEED_INSTALL)

@@ -1,0 +1,17 @@
+1G20 M83
+%
+/G1 X1 Y1 F10 E0.1 (comment) ; rest
+#1=5
+O100 sub
+N10 G1 X[1+2*sqrt[4]] Y[-3] E[0.5**2]*5a
+M117 hello ; world
+GET_POSITION
+SET_PRESSURE_ADVANCE ADVANCE=0.1
+G1 X2 (unclosed
+G53 G0 X0 Y0 Z0
+G81 X1 Y2 Z-1 R1
+X3 Y3
+G28 X
+G92.1
+M84 E
+G1 X@ Y2
