@@ -1,0 +1,146 @@
+// Our side of issue 8's path measurements: path construction per vertex (build_paths) and the
+// geometry of our blends at equal corner tolerance, reported as counters (bench_kdl.cpp has the
+// KDL side of both).
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "stepper_fixtures.hpp"
+#include "steadyfeed/linear_delta.hpp"
+#include "steadyfeed/path_builder.hpp"
+
+namespace steadyfeed::bench {
+
+// A planar random walk of `count` vertices, edges 1 to 2 mm, every turn 10 to 90 degrees left
+// or right, so that neither we nor KDL split or reject a corner at delta (radius) 0.4 mm.
+// Shared with bench_kdl.cpp, which declares it.
+std::vector<Eigen::Vector3d> random_polyline(std::size_t count) {
+  std::mt19937_64 rng(20240608);
+  std::uniform_real_distribution<double> edge(1.0, 2.0), turn(10.0, 90.0), side(0.0, 1.0);
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(count);
+  Eigen::Vector3d p(0, 0, 0);
+  double heading = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    pts.push_back(p);
+    const double len = edge(rng);
+    p += len * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0);
+    heading += (side(rng) < 0.5 ? -1 : 1) * turn(rng) * M_PI / 180;
+  }
+  return pts;
+}
+
+}  // namespace steadyfeed::bench
+
+namespace {
+
+using steadyfeed::BlendShape;
+using steadyfeed::BlendSizing;
+using steadyfeed::Path;
+using steadyfeed::PathSettings;
+
+// Vertices of the random polyline of the construction benchmark.
+constexpr std::size_t random_vertices = 100000;
+// Path speed of the geometry comparison [mm/s].
+constexpr double geometry_speed = 20.0;
+// Samples per blend and per line when scanning a path [-].
+constexpr int blend_samples = 2000;
+constexpr int line_samples = 200;
+
+std::vector<Eigen::Vector3d> case_points(int which) {
+  switch (which) {
+    case 0: return steadyfeed::test::four_points();
+    case 1: return steadyfeed::test::polygon_circle(72, 20);
+    case 2: return steadyfeed::test::spiral(2000, 0.1);
+    default: return steadyfeed::bench::random_polyline(random_vertices);
+  }
+}
+
+// The fixed delta of each case [mm] (the spiral's is capped to half-edges).
+constexpr double case_delta[4] = {1.0, 0.45, 0.45, 0.4};
+const char* const case_names[4] = {"four", "circle", "spiral", "random100k"};
+
+void BM_build_ours(benchmark::State& state, int which) {
+  const std::vector<Eigen::Vector3d> pts = case_points(which);
+  PathSettings settings;
+  settings.blend = {BlendShape::parabola, BlendSizing::delta, case_delta[which], 1.0};
+  std::size_t segments = 0;
+  for (auto _ : state) {
+    steadyfeed::PathSet set = steadyfeed::build_paths(pts, settings);
+    segments = set.runs.front().size();
+    benchmark::DoNotOptimize(set);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(pts.size()));
+  state.counters["vertices"] = static_cast<double>(pts.size());
+  state.counters["segments"] = static_cast<double>(segments);
+}
+
+// Corner tolerance of the geometry comparison [mm]: four-point case, 72-gon (bench_kdl.cpp
+// sizes KDL's one radius from the same numbers).
+constexpr double geometry_tolerance[2] = {0.25, 0.01};
+
+// Peak curvature and peak joint acceleration of our path at constant speed, shape `shape`.
+void BM_geometry_ours(benchmark::State& state, int which, BlendShape shape) {
+  const std::vector<Eigen::Vector3d> pts = case_points(which);
+  PathSettings settings;
+  settings.blend = {shape, BlendSizing::tolerance, geometry_tolerance[which], 2.0};
+  const steadyfeed::PathSet set = steadyfeed::build_paths(pts, settings);
+  const Path& path = set.runs.front();
+  const steadyfeed::LinearDelta delta = steadyfeed::make_linear_delta({});
+  const Eigen::Vector3d lift(0, 0, 50);
+  double reported = 0, sampled = 0, joint = 0, blend_delta = 0;
+  bool capped = false;
+  for (auto _ : state) {
+    for (const steadyfeed::CornerReport& c : path.corners()) {
+      reported = std::max(reported, c.peak_curvature);
+      blend_delta = std::max(blend_delta, c.delta);
+      capped = capped || c.capped;
+    }
+    for (const steadyfeed::Segment<double>& seg : path.segments()) {
+      const int n = seg.kind == steadyfeed::SegmentKind::line ? line_samples : blend_samples;
+      for (int k = 0; k <= n; ++k) {
+        const auto j = seg.jet(static_cast<double>(k) / n);
+        const double speed = j.first.norm();
+        if (!(speed > 0)) continue;
+        const Eigen::Vector3d t = j.first / speed;
+        const Eigen::Vector3d kv = (j.second - j.second.dot(t) * t) / (speed * speed);
+        Eigen::Vector3d jt, g;
+        delta.tangent_terms(j.point + lift, t, kv, jt, g);
+        sampled = std::max(sampled, kv.norm());
+        joint = std::max(joint, geometry_speed * geometry_speed * g.cwiseAbs().maxCoeff());
+      }
+    }
+    benchmark::DoNotOptimize(joint);
+  }
+  if (capped) state.SkipWithError("a blend was capped: tolerances no longer equal");
+  state.counters["tolerance_mm"] = geometry_tolerance[which];
+  state.counters["deviation_mm"] = set.diagnostics.max_deviation;
+  state.counters["blend_delta_mm"] = blend_delta;
+  state.counters["peak_curvature"] = reported;
+  state.counters["peak_curvature_sampled"] = sampled;
+  state.counters["peak_joint_acc"] = joint;
+}
+
+const bool registered = [] {
+  for (int c = 0; c < 4; ++c)
+    benchmark::RegisterBenchmark((std::string("BM_build/ours/") + case_names[c]).c_str(),
+                                 BM_build_ours, c);
+  const std::pair<BlendShape, const char*> shapes[3] = {{BlendShape::parabola, "parabola"},
+                                                        {BlendShape::circular, "circular"},
+                                                        {BlendShape::rational, "rational"}};
+  for (int c : {1, 0})
+    for (const auto& [shape, name] : shapes)
+      benchmark::RegisterBenchmark(
+          (std::string("BM_geometry/") + name + "/" + case_names[c]).c_str(), BM_geometry_ours,
+          c, shape)
+          ->Iterations(1);
+  return true;
+}();
+
+}  // namespace
