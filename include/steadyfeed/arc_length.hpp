@@ -29,40 +29,74 @@ Scalar arc_length(const Bezier<1, Dim, Scalar>& line, Scalar u) noexcept {
   return u * (line.control_point(1) - line.control_point(0)).norm();
 }
 
-// Length of a quadratic Bezier from u = 0 to u [mm].
-// |b'(u)| = 2 |A + u B| with A = P1 - P0, B = P0 - 2 P1 + P2, the square root of a quadratic
-// whose complex roots sit at u0 +- i sqrt(m / a) (u0 the parameter of least speed, m that least
-// squared half-speed). When those roots are within 1 of [0, 1] the integrand is too sharp for a
-// fixed rule and the closed form (asinh) is used, which is well conditioned exactly there
-// (|u0| <= 2); further away the 16-point rule converges to machine precision and avoids the
-// closed form's cancellation for nearly straight blends.
+// Arc length s(u) of one quadratic Bezier, with the constants of its closed form computed once
+// so that each evaluation costs one square root and one asinh (the per-tick exact stepper calls
+// it). |b'(u)| = 2 |A + u B| with A = P1 - P0, B = P0 - 2 P1 + P2 is the square root of a
+// quadratic whose complex roots sit at u0 +- i sqrt(m / a) (u0 the parameter of least speed, m
+// that least squared half-speed). When those roots are within 1 of [0, 1] the integrand is too
+// sharp for a fixed rule and the closed form (asinh) is used, which is well conditioned exactly
+// there (|u0| <= 2); further away the 16-point rule converges to machine precision and avoids
+// the closed form's cancellation for nearly straight blends.
+template <int Dim = 3, typename Scalar = double>
+class QuadraticArcLength {
+ public:
+  using Curve = Bezier<2, Dim, Scalar>;
+  using Vector = typename Curve::Vector;
+
+  // A zero-length curve.
+  QuadraticArcLength() noexcept = default;
+
+  // Precomputes the constants for `curve`.
+  explicit QuadraticArcLength(const Curve& curve) noexcept
+      : a_vec_(curve.control_point(1) - curve.control_point(0)),
+        b_vec_(curve.control_point(0) - Scalar(2) * curve.control_point(1) +
+               curve.control_point(2)) {
+    const Scalar a = b_vec_.squaredNorm();
+    const Scalar c = a_vec_.squaredNorm();
+    if (!(a > Scalar(0) && a > c * Scalar(1e-4))) return;
+    u_min_ = -a_vec_.dot(b_vec_) / a;
+    m_ = (a_vec_ + u_min_ * b_vec_).squaredNorm();
+    const Scalar outside =
+        u_min_ < Scalar(0) ? -u_min_ : (u_min_ > Scalar(1) ? u_min_ - Scalar(1) : Scalar(0));
+    if (!(outside * outside + m_ / a < Scalar(1))) return;
+    closed_ = true;
+    sqrt_a_ = std::sqrt(a);
+    sqrt_m_ = std::sqrt(m_);
+    at_zero_ = primitive(-u_min_, a_vec_.norm());
+  }
+
+  // Arc length from 0 to u [mm].
+  Scalar operator()(Scalar u) const noexcept {
+    if (closed_) return primitive(u - u_min_, (a_vec_ + u * b_vec_).norm()) - at_zero_;
+    return gauss_legendre<16, Scalar>(
+        [&](Scalar t) { return Scalar(2) * (a_vec_ + t * b_vec_).norm(); }, Scalar(0), u);
+  }
+
+  // Parametric speed |b'(u)| [mm], cheaper than a full evaluation of the curve.
+  Scalar speed(Scalar u) const noexcept { return Scalar(2) * (a_vec_ + u * b_vec_).norm(); }
+
+ private:
+  // 2 * antiderivative of sqrt(a t^2 + m) at t = u - u_min, given half_speed = sqrt(a t^2 + m).
+  Scalar primitive(Scalar t, Scalar half_speed) const noexcept {
+    Scalar r = t * half_speed;
+    if (sqrt_m_ > Scalar(0)) r += (m_ / sqrt_a_) * std::asinh(t * sqrt_a_ / sqrt_m_);
+    return r;
+  }
+
+  Vector a_vec_ = Vector::Zero();  // P1 - P0 [mm]
+  Vector b_vec_ = Vector::Zero();  // P0 - 2 P1 + P2 [mm]
+  Scalar u_min_ = 0;               // parameter of least speed [-]
+  Scalar m_ = 0;                   // least squared half-speed [mm^2]
+  Scalar sqrt_a_ = 0;              // |B| [mm]
+  Scalar sqrt_m_ = 0;              // sqrt(m) [mm]
+  Scalar at_zero_ = 0;             // primitive at u = 0 [mm]
+  bool closed_ = false;            // closed form in use
+};
+
+// Length of a quadratic Bezier from u = 0 to u [mm] (see QuadraticArcLength).
 template <int Dim, typename Scalar>
 Scalar arc_length(const Bezier<2, Dim, Scalar>& curve, Scalar u) noexcept {
-  using Vector = typename Bezier<2, Dim, Scalar>::Vector;
-  const Vector a_vec = curve.control_point(1) - curve.control_point(0);
-  const Vector b_vec = curve.control_point(0) - Scalar(2) * curve.control_point(1) +
-                       curve.control_point(2);
-  const Scalar a = b_vec.squaredNorm();
-  const Scalar c = a_vec.squaredNorm();
-  if (a > Scalar(0) && a > c * Scalar(1e-4)) {
-    const Scalar u_min = -a_vec.dot(b_vec) / a;  // parameter of least speed
-    const Scalar m = (a_vec + u_min * b_vec).squaredNorm();
-    const Scalar outside = u_min < Scalar(0) ? -u_min : (u_min > Scalar(1) ? u_min - Scalar(1) : 0);
-    if (outside * outside + m / a < Scalar(1)) {
-      const Scalar sqrt_a = std::sqrt(a);
-      const Scalar sqrt_m = std::sqrt(m);
-      // 2 * antiderivative of sqrt(a t^2 + m) at t = u - u_min.
-      auto primitive = [&](Scalar t, Scalar half_speed) {
-        Scalar r = t * half_speed;
-        if (sqrt_m > Scalar(0)) r += (m / sqrt_a) * std::asinh(t * sqrt_a / sqrt_m);
-        return r;
-      };
-      const Scalar at_u = primitive(u - u_min, (a_vec + u * b_vec).norm());
-      const Scalar at_0 = primitive(-u_min, a_vec.norm());
-      return at_u - at_0;
-    }
-  }
-  return arc_length_gauss<16>(curve, Scalar(0), u);
+  return QuadraticArcLength<Dim, Scalar>(curve)(u);
 }
 
 // Arc length from u = 0 to u of a rational curve [mm], through an adaptive panel table built

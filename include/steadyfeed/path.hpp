@@ -67,7 +67,9 @@ class BasicPath {
           segment.direction = (segment.p2 - segment.p0) / segment.length;
         break;
       case SegmentKind::parabola:
-        segment.length = total_length(segment.local_parabola());
+        parabolas_.emplace_back(segment.local_parabola());
+        segment.table = static_cast<std::int32_t>(parabolas_.size() - 1);
+        segment.length = parabolas_.back()(Scalar(1));
         break;
       case SegmentKind::rational: {
         const auto curve = segment.local_rational();
@@ -111,16 +113,33 @@ class BasicPath {
       case SegmentKind::line:
         return u * seg.length;
       case SegmentKind::parabola:
-        return steadyfeed::arc_length(seg.local_parabola(), u);
+        return parabolas_[static_cast<std::size_t>(seg.table)](u);
       case SegmentKind::rational:
       default:
         return tables_[static_cast<std::size_t>(seg.table)].at(seg.local_rational(), u);
     }
   }
 
+  // Parametric speed |d point / du| of segment i at u [mm].
+  Scalar speed(std::size_t i, Scalar u) const noexcept {
+    const Segment<Scalar>& seg = segments_[i];
+    switch (seg.kind) {
+      case SegmentKind::line:
+        return seg.length;
+      case SegmentKind::parabola:
+        return parabolas_[static_cast<std::size_t>(seg.table)].speed(u);
+      case SegmentKind::rational:
+      default:
+        return seg.jet(u).first.norm();
+    }
+  }
+
   // Parameter u in segment i whose arc length from the segment start is `s_local` [mm], by a
   // safeguarded Newton iteration from `guess`: at most max_newton_steps steps, each kept inside
-  // a bracket that is bisected when Newton would leave it. Exact for lines.
+  // a bracket that is bisected when the step would leave it. Each step adds the second-order
+  // (Chebyshev) correction -f'' dN^2 / (2 f'), f' = |b'|, f'' = b'.b''/|b'|, so that its error is
+  // of order (f''/f')^2 dN^3; once that bound is below rounding the step is taken without a
+  // further arc-length evaluation. Exact for lines.
   Scalar parameter_at(std::size_t i, Scalar s_local, Scalar guess) const noexcept {
     const Segment<Scalar>& seg = segments_[i];
     if (!(seg.length > Scalar(0))) return Scalar(0);
@@ -135,10 +154,19 @@ class BasicPath {
       const Scalar f = arc_length(i, u) - s_local;
       if (f > Scalar(0)) hi = u; else lo = u;
       if (std::fabs(f) <= tolerance) break;
-      const Scalar speed = seg.jet(u).first.norm();
-      Scalar next = speed > Scalar(0) ? u - f / speed : (lo + hi) / Scalar(2);
+      const auto jet = seg.jet(u);
+      const Scalar d1 = jet.first.norm();
+      if (!(d1 > Scalar(0))) {
+        u = (lo + hi) / Scalar(2);
+        continue;
+      }
+      const Scalar ratio = jet.first.dot(jet.second) / (d1 * d1);  // f'' / f'
+      const Scalar newton = -f / d1;
+      Scalar next = u + newton - ratio * newton * newton / Scalar(2);
       if (!(next > lo && next < hi)) next = (lo + hi) / Scalar(2);
+      const Scalar left = ratio * ratio * std::fabs(newton * newton * newton) * d1;  // [mm]
       u = next;
+      if (left <= tolerance) break;
     }
     return u;
   }
@@ -195,7 +223,8 @@ class BasicPath {
 
  private:
   std::vector<Segment<Scalar>> segments_;
-  std::vector<ArcLengthTable<Scalar, table_panels>> tables_;
+  std::vector<ArcLengthTable<Scalar, table_panels>> tables_;  // rational blends
+  std::vector<QuadraticArcLength<3, Scalar>> parabolas_;      // parabolic blends
   std::vector<CornerReport> corners_;
   Scalar length_ = 0;
 };

@@ -48,7 +48,7 @@ struct Segment {
   Scalar length = 0;                      // arc length of the whole segment [mm]
   Scalar start = 0;                       // arc length of the path at this segment's start [mm]
   std::int32_t corner = -1;               // index of the corner record for blends, -1 for lines
-  std::int32_t table = -1;                // arc-length table index for rational blends, -1 else
+  std::int32_t table = -1;                // index of the blend's arc-length data, -1 for lines
 
   // A line from a to b with unit direction `dir` (the edge's, or (b - a) normalised) [mm].
   static Segment line(const Vector& a, const Vector& b, const Vector& dir) noexcept {

@@ -94,6 +94,9 @@ class BasicStepper {
     tick_ = 0;
     segment_ = 0;
     u_ = 0;
+    local_ = 0;
+    speed_ = 0;
+    curl_ = 0;
     done_ = false;
   }
 
@@ -138,20 +141,22 @@ class BasicStepper {
   }
 #endif
 
-  // Exact mode: find the segment holding s, then u by Newton from a first-order prediction.
+  // Exact mode: find the segment holding s, then u by Newton from the second-order Taylor
+  // prediction out of the previous tick's state (eq. 4 in arc length), which is close enough
+  // that one Newton step usually lands within rounding.
   void locate_exact(Scalar s) noexcept {
     const std::size_t i = path_->find_segment(s, segment_);
     const auto& seg = path_->segment(i);
     const Scalar local = s - seg.start;
     Scalar guess;
-    if (i == segment_) {
-      const Scalar done_local = path_->arc_length(i, u_);
-      const Scalar speed = seg.jet(u_).first.norm();
-      guess = speed > Scalar(0) ? u_ + (local - done_local) / speed : local / seg.length;
+    if (i == segment_ && speed_ > Scalar(0)) {
+      const Scalar ds = local - local_;
+      guess = u_ + ds / speed_ - ds * ds / Scalar(2) * curl_;
     } else {
       guess = seg.length > Scalar(0) ? local / seg.length : Scalar(0);
     }
     segment_ = i;
+    local_ = local;
     u_ = path_->parameter_at(i, local, guess);
   }
 
@@ -216,10 +221,13 @@ class BasicStepper {
   }
 
   void write(Setpoint& out, std::int64_t k, const typename TrapezoidProfile<Scalar>::State& st)
-      const noexcept {
+      noexcept {
     const auto& seg = path_->segment(segment_);
     const auto jet = seg.jet(u_);
     const Scalar speed = jet.first.norm();
+    // Kept for the next tick's prediction: |b'| and (b'.b'')/|b'|^4 at u.
+    speed_ = speed;
+    curl_ = speed > Scalar(0) ? jet.first.dot(jet.second) / (speed * speed * speed * speed) : 0;
     out.tick = k;
     out.t = static_cast<Scalar>(k) * profile_.period();
     out.segment = segment_;
@@ -262,6 +270,9 @@ class BasicStepper {
   std::int64_t tick_ = 0;
   std::size_t segment_ = 0;
   Scalar u_ = 0;
+  Scalar local_ = 0;  // arc length of u_ from the segment start, exact mode [mm]
+  Scalar speed_ = 0;  // |b'(u_)| [mm]
+  Scalar curl_ = 0;   // (b'.b'') / |b'|^4 at u_ [1/mm^2]
   bool done_ = false;
 };
 
