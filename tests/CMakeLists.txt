@@ -19,6 +19,7 @@ steadyfeed_add_test(test_gcode SOURCES test_gcode.cpp test_gcode_corpus.cpp)
 steadyfeed_add_test(test_config SOURCES test_config.cpp)
 steadyfeed_add_test(test_path SOURCES test_path_builder.cpp)
 steadyfeed_add_test(test_stepper SOURCES test_stepper.cpp)
+steadyfeed_add_test(test_feasibility SOURCES test_feasibility.cpp)
 steadyfeed_add_test(test_realtime_alloc SOURCES test_realtime_alloc.cpp counting_allocator.cpp)
 steadyfeed_add_test(test_kinematics SOURCES test_kinematics.cpp counting_allocator.cpp)
 
