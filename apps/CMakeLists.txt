@@ -1,1 +1,20 @@
-# Placeholder until planner_cli lands: apps are added below.
+# Applications: planner_cli, and examples added below it.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+
+# planner_cli: G-code in, joint setpoints out. CLI11, nlohmann-json and fmt are used here only.
+add_executable(planner_cli
+  planner_cli.cpp
+  planner_cli_input.cpp
+  planner_cli_report.cpp
+  svg_plot.cpp
+)
+target_link_libraries(planner_cli PRIVATE steadyfeed::steadyfeed CLI11::CLI11
+                                          nlohmann_json::nlohmann_json fmt::fmt)
+steadyfeed_set_warnings(planner_cli)
+
+# Example 1: the paper's paths, corner diagnostics and ripple (core library only).
+add_executable(example_paper example_paper.cpp)
+target_link_libraries(example_paper PRIVATE steadyfeed::core)
+steadyfeed_set_warnings(example_paper)

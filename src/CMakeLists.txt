@@ -5,6 +5,8 @@ add_library(steadyfeed_io STATIC
   gcode_lexer.cpp
   gcode_reader.cpp
   point_list.cpp
+  program.cpp
+  setpoint_writer.cpp
 )
 add_library(steadyfeed::io ALIAS steadyfeed_io)
 target_link_libraries(steadyfeed_io PUBLIC steadyfeed_core PRIVATE yaml-cpp)

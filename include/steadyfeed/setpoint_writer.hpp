@@ -1,0 +1,145 @@
+#pragma once
+// Writing the setpoint stream: CSV text or packed little-endian doubles, through a buffered
+// byte sink that reports every write error (a full disk must never leave a silently short file).
+// Planning-time I/O; rows are formatted into a fixed buffer, without allocation per row.
+//
+// Example:
+//   steadyfeed::FileOutput out("setpoints.csv");  // or FileOutput::standard_output()
+//   steadyfeed::CsvWriter writer(out);             // writes the header line
+//   ... writer.on_tick(record) for each tick ...
+//   out.close();                                   // throws OutputError if anything failed
+//
+// CSV: header `t,s,x,y,z,v,q1,q2,q3,e,run`, one line per tick, '\n' line ends, numbers in the
+// shortest form that reads back to the same double (std::to_chars), run as an integer.
+//
+// Binary layout (all little-endian):
+//   offset 0   8 bytes   magic "SFDSETPT"
+//   offset 8   uint32    format version, 1
+//   offset 12  uint32    column count N (11 today)
+//   offset 16  uint32    header size H in bytes: offset of the first record, a multiple of 8
+//   offset 20  ...       N column names, ASCII, each terminated by one NUL byte, in record order
+//   ...        ...       zero bytes up to offset H
+//   offset H   records   N float64 (IEEE 754 binary64) per tick, columns in header order; the run
+//                        index is stored as a float64 holding an integer.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "steadyfeed/program.hpp"
+
+namespace steadyfeed {
+
+// Columns of the stream, in order.
+inline constexpr std::array<const char*, 11> setpoint_columns = {"t",  "s",  "x",  "y", "z",  "v",
+                                                                 "q1", "q2", "q3", "e", "run"};
+
+// Longest CSV row format_csv_row() writes, line end included [bytes].
+inline constexpr std::size_t max_csv_row = 11 * 32;
+
+// Magic bytes at the start of a binary stream.
+inline constexpr char binary_magic[8] = {'S', 'F', 'D', 'S', 'E', 'T', 'P', 'T'};
+// Version of the binary layout.
+inline constexpr std::uint32_t binary_version = 1;
+
+// A write to the output failed (disk full, closed pipe, missing directory).
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Where formatted bytes go. write() may buffer; flush() and close() report errors by throwing.
+class ByteSink {
+ public:
+  virtual ~ByteSink() = default;
+  // Appends bytes. Throws OutputError.
+  virtual void write(const char* data, std::size_t size) = 0;
+  // Hands buffered bytes to the system. Throws OutputError.
+  virtual void flush() = 0;
+};
+
+// A file (or standard output) written through a fixed buffer with POSIX write(2), every call's
+// result checked.
+class FileOutput final : public ByteSink {
+ public:
+  // Buffer size [bytes].
+  static constexpr std::size_t buffer_size = 1 << 16;
+
+  // Creates or truncates `path`. Throws OutputError naming the path and the system error.
+  explicit FileOutput(const std::string& path);
+  // Standard output (descriptor 1); it is flushed but not closed by close().
+  static FileOutput standard_output();
+  // Closes without throwing if close() was not called (errors are then lost).
+  ~FileOutput() override;
+  FileOutput(FileOutput&& other) noexcept;
+  FileOutput& operator=(FileOutput&&) = delete;
+  FileOutput(const FileOutput&) = delete;
+  FileOutput& operator=(const FileOutput&) = delete;
+
+  void write(const char* data, std::size_t size) override;
+  void flush() override;
+  // Flushes and closes; throws OutputError if that or any earlier write failed.
+  void close();
+  // Closes and removes the file (after an error); does nothing for standard output.
+  void discard() noexcept;
+  // Name for messages ("-" for standard output).
+  const std::string& name() const noexcept { return name_; }
+  // Bytes handed to write() so far [bytes].
+  std::uint64_t bytes() const noexcept { return bytes_; }
+
+ private:
+  FileOutput(int fd, std::string name, bool owned);
+  void write_all(const char* data, std::size_t size);
+
+  int fd_ = -1;
+  bool owned_ = false;
+  std::string name_;
+  std::string buffer_;
+  std::size_t used_ = 0;
+  std::uint64_t bytes_ = 0;
+};
+
+// Collects the bytes in memory (tests, benchmarks).
+class MemoryOutput final : public ByteSink {
+ public:
+  void write(const char* data, std::size_t size) override { text_.append(data, size); }
+  void flush() override {}
+  // Everything written.
+  const std::string& text() const noexcept { return text_; }
+  // Forgets what was written, keeping the capacity.
+  void clear() noexcept { text_.clear(); }
+
+ private:
+  std::string text_;
+};
+
+// Formats one CSV row with its '\n' into `out` (at least max_csv_row bytes); returns its length.
+std::size_t format_csv_row(const TickRecord& record, char* out) noexcept;
+
+// Writes the CSV header at construction and one row per tick.
+class CsvWriter final : public TickSink {
+ public:
+  explicit CsvWriter(ByteSink& out);
+  void on_tick(const TickRecord& record) override;
+
+ private:
+  ByteSink* out_;
+  char row_[max_csv_row];
+};
+
+// Writes the binary header at construction and one record of N float64 per tick.
+class BinaryWriter final : public TickSink {
+ public:
+  explicit BinaryWriter(ByteSink& out);
+  void on_tick(const TickRecord& record) override;
+
+ private:
+  ByteSink* out_;
+};
+
+// The binary header for the current columns (layout above).
+std::string binary_header();
+
+}  // namespace steadyfeed

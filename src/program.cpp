@@ -1,0 +1,446 @@
+#include "steadyfeed/program.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+#include "steadyfeed/error.hpp"
+
+namespace steadyfeed {
+
+ProgramSettings program_settings(const Config& config, const std::string& file_name) {
+  const PlannerConfig& p = config.planner;
+  ProgramSettings out;
+  out.path.blend.shape = p.blend.shape;
+  if (p.blend.delta) {
+    out.path.blend.sizing = BlendSizing::delta;
+    out.path.blend.size = *p.blend.delta;
+  } else {
+    out.path.blend.sizing = BlendSizing::tolerance;
+    out.path.blend.size = p.blend.tolerance.value_or(0.05);
+  }
+  out.path.blend.weight = p.blend.weight;
+  out.path.merge_distance = p.merge_distance;
+  out.path.collinear_angle_deg = p.collinear_angle;
+  out.path.reversal_angle_deg = p.reversal_angle;
+  out.motion = {p.speed, p.acceleration, p.servo_period};
+  out.travel_speed = p.travel_speed;
+  out.stepper = p.stepper;
+  out.file_name = file_name;
+  return out;
+}
+
+ParseOptions parse_options(const Config& config) {
+  ParseOptions options;
+  options.arc_chord_tolerance = config.gcode.arc_tolerance;
+  options.skip_malformed = config.gcode.skip_malformed;
+  return options;
+}
+
+Machine make_machine(const MachineConfig& config) {
+  Machine machine;
+  machine.kind = config.kinematics;
+  if (config.kinematics == Kinematics::delta) {
+    LinearDeltaGeometry g;
+    g.delta_radius = config.delta_radius;
+    g.arm_length = config.arm_length;
+    g.tower_angle = config.tower_angles;
+    g.radius_trim = config.tower_radius_trim;
+    g.angle_trim = config.tower_angle_trim;
+    g.arm_length_trim = config.arm_length_trim;
+    g.carriage_offset = config.carriage_offsets;
+    g.carriage_min = config.carriage_min;
+    g.carriage_max = config.carriage_max;
+    g.min_arm_angle = config.min_arm_angle;
+    machine.delta = make_linear_delta(g);
+    machine.max_joint_velocity = config.max_joint_velocity;
+    machine.max_joint_acceleration = config.max_joint_acceleration;
+  } else {
+    machine.max_joint_velocity = config.max_speed;
+    machine.max_joint_acceleration = config.max_acceleration;
+  }
+  return machine;
+}
+
+namespace {
+
+const char* kind_name(RunKind kind) {
+  switch (kind) {
+    case RunKind::extrusion:
+      return "extrusion";
+    case RunKind::travel:
+      return "travel";
+    case RunKind::retraction:
+      return "retraction";
+    case RunKind::unretraction:
+      return "unretraction";
+  }
+  return "run";
+}
+
+std::string point_text(const Eigen::Vector3d& p) {
+  char text[128];
+  std::snprintf(text, sizeof text, "(%.6g, %.6g, %.6g) mm", p.x(), p.y(), p.z());
+  return text;
+}
+
+template <typename K>
+WorkspaceCheck workspace_of(const K& kinematics, const Eigen::Vector3d& p) {
+  return kinematics.workspace(p);
+}
+
+}  // namespace
+
+// Smoothed arc length -> polyline arc length -> extruder position, with forward cursors.
+struct ProgramPlanner::PathMap {
+  std::vector<double> knot_s, knot_l;           // piecewise linear map of path s to polyline length
+  const std::vector<double>* poly_l = nullptr;  // polyline length at each run vertex [mm]
+  const std::vector<double>* poly_e = nullptr;  // E at each run vertex [mm]
+  mutable std::size_t knot = 0, vertex = 0;     // cursors, only ever move forward
+
+  // Polyline arc length at path arc length s [mm].
+  double polyline_at(double s) const {
+    while (knot + 2 < knot_s.size() && s > knot_s[knot + 1]) ++knot;
+    const double s0 = knot_s[knot], s1 = knot_s[knot + 1];
+    const double l0 = knot_l[knot], l1 = knot_l[knot + 1];
+    if (!(s1 > s0)) return l1;
+    const double f = std::clamp((s - s0) / (s1 - s0), 0.0, 1.0);
+    return f >= 1.0 ? l1 : l0 + (l1 - l0) * f;
+  }
+
+  // Index i of the polyline edge (vertex i to i + 1) holding polyline length l.
+  std::size_t edge_at(double l) const {
+    const std::vector<double>& L = *poly_l;
+    while (vertex + 2 < L.size() && l > L[vertex + 1]) ++vertex;
+    return vertex;
+  }
+
+  // Extruder position at path arc length s [mm].
+  double e_at(double s) const {
+    const double l = polyline_at(s);
+    const std::size_t i = edge_at(l);
+    const std::vector<double>& L = *poly_l;
+    const std::vector<double>& E = *poly_e;
+    const double span = L[i + 1] - L[i];
+    if (!(span > 0)) return E[i + 1];
+    const double f = std::clamp((l - L[i]) / span, 0.0, 1.0);
+    return f >= 1.0 ? E[i + 1] : E[i] + (E[i + 1] - E[i]) * f;
+  }
+};
+
+ProgramPlanner::ProgramPlanner(ProgramSettings settings, const Machine& machine, TickSink& sink)
+    : settings_(std::move(settings)), machine_(machine), sink_(&sink) {
+  validate(settings_.motion);
+  MotionSettings travel = settings_.motion;
+  travel.speed = settings_.travel_speed;
+  validate(travel);
+}
+
+void ProgramPlanner::warn(std::size_t line, std::string message) {
+  ++totals_.warnings;
+  sink_->on_warning({line, std::move(message)});
+}
+
+void ProgramPlanner::on_warning(const Warning& warning) {
+  warn(warning.line, warning.message);
+}
+
+void ProgramPlanner::emit(TickRecord& record) {
+  record.t = static_cast<double>(next_tick_) * settings_.motion.servo_period;
+  ++next_tick_;
+  ++totals_.ticks;
+  totals_.duration = record.t;
+  started_ = true;
+  last_position_ = record.position;
+  last_e_ = record.e;
+  sink_->on_tick(record);
+}
+
+void ProgramPlanner::on_run(Run&& run) {
+  if (run.vertices.empty()) return;
+  const RunVertex& first = run.vertices.front();
+  if (started_ && (first.position - last_position_).norm() > settings_.gap_distance) {
+    Run gap;
+    gap.kind = RunKind::travel;
+    RunVertex from = first;
+    from.position = last_position_;
+    from.e = last_e_;
+    gap.vertices = {from, first};
+    warn(first.line, "the run starting here does not start where the tool is (" +
+                         point_text(last_position_) + " -> " + point_text(first.position) +
+                         "); inserted a straight travel");
+    plan_motion(gap, true);
+  }
+  if (run.kind == RunKind::retraction || run.kind == RunKind::unretraction)
+    plan_extruder(run);
+  else
+    plan_motion(run, false);
+}
+
+void ProgramPlanner::plan_points(const std::vector<ListedPoint>& points) {
+  Run run;
+  run.kind = RunKind::extrusion;
+  for (const ListedPoint& p : points) {
+    RunVertex v;
+    v.position = p.position;
+    v.line = p.line;
+    v.feed = settings_.motion.speed;
+    run.vertices.push_back(v);
+  }
+  const std::uint64_t skipped = totals_.skipped_runs;
+  if (!run.vertices.empty()) plan_motion(run, false);
+  if (run.vertices.empty() || totals_.skipped_runs != skipped)
+    throw Error(ErrorKind::input,
+                "a point list needs at least two distinct points, got " +
+                    std::to_string(points.size()) + " points",
+                SourceLocation{settings_.file_name, 0, 0, ""});
+}
+
+void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
+  const std::size_t n = run.vertices.size();
+  std::vector<Eigen::Vector3d> points(n);
+  std::vector<double> poly_l(n, 0.0), poly_e(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const RunVertex& v = run.vertices[i];
+    const WorkspaceCheck check = machine_.kind == Kinematics::delta
+                                     ? workspace_of(machine_.delta, v.position)
+                                     : workspace_of(machine_.cartesian, v.position);
+    if (check.status != KinematicsStatus::ok) {
+      const char* joint = machine_.kind == Kinematics::delta ? LinearDelta::joint_name(check.joint)
+                                                             : Cartesian::joint_name(check.joint);
+      throw Error(ErrorKind::workspace,
+                  "point " + point_text(v.position) +
+                      " is outside the workspace: " + to_string(check.status) + " at " + joint +
+                      " (" + describe(check.status) + ")",
+                  SourceLocation{settings_.file_name, v.line, 0, ""});
+    }
+    points[i] = v.position;
+    poly_e[i] = v.e;
+    if (i > 0) poly_l[i] = poly_l[i - 1] + (points[i] - points[i - 1]).norm();
+  }
+
+  PathSet set;
+  try {
+    set = build_paths(points, settings_.path);
+  } catch (const Error& error) {
+    if (error.kind() != ErrorKind::input) throw;
+    ++totals_.skipped_runs;
+    warn(run.vertices.front().line, std::string("skipped a ") + kind_name(run.kind) +
+                                        " run that cannot be built: " + error.message());
+    return;
+  }
+
+  RunStats stats;
+  stats.index = next_run_++;
+  stats.kind = run.kind;
+  stats.inserted = inserted;
+  stats.first_line = n > 1 ? run.vertices[1].line : run.vertices.front().line;
+  stats.last_line = run.vertices.back().line;
+  stats.vertices = n;
+  stats.paths = set.runs.size();
+  stats.polyline_length = poly_l.back();
+  stats.speed = run.kind == RunKind::extrusion ? settings_.motion.speed : settings_.travel_speed;
+  stats.max_deviation = set.diagnostics.max_deviation;
+  stats.blended = set.diagnostics.blended;
+  stats.capped = set.diagnostics.capped;
+  stats.stops = set.diagnostics.stops;
+  stats.start_time = static_cast<double>(next_tick_) * settings_.motion.servo_period;
+
+  MotionSettings motion = settings_.motion;
+  motion.speed = stats.speed;
+  double s_offset = 0;
+  double start_l = 0;
+  for (const Path& path : set.runs) {
+    PathMap map;
+    map.poly_l = &poly_l;
+    map.poly_e = &poly_e;
+    double end_l = poly_l.back();
+    if (!path.corners().empty() && path.corners().back().kind == CornerKind::stop)
+      end_l = poly_l[path.corners().back().vertex];
+    map.knot_s.push_back(0);
+    map.knot_l.push_back(start_l);
+    for (const Segment<double>& seg : path.segments()) {
+      if (seg.corner < 0) continue;
+      const CornerReport& c = path.corners()[static_cast<std::size_t>(seg.corner)];
+      const double l = poly_l[c.vertex];
+      map.knot_s.push_back(seg.start);
+      map.knot_l.push_back(std::max(l - c.delta, map.knot_l.back()));
+      map.knot_s.push_back(seg.start + seg.length);
+      map.knot_l.push_back(std::max(l + c.delta, map.knot_l.back()));
+    }
+    map.knot_s.push_back(path.length());
+    map.knot_l.push_back(std::max(end_l, map.knot_l.back()));
+    map.vertex = 0;
+    if (machine_.kind == Kinematics::delta)
+      step_path(machine_.delta, path, motion, map, run, s_offset, stats);
+    else
+      step_path(machine_.cartesian, path, motion, map, run, s_offset, stats);
+    s_offset += path.length();
+    start_l = end_l;
+  }
+  stats.length = s_offset;
+  stats.duration = totals_.duration - stats.start_time;
+  totals_.length += stats.length;
+  if (run.kind == RunKind::extrusion) totals_.extrusion_length += stats.length;
+  ++totals_.runs;
+
+  if (stats.capped > 0)
+    warn(stats.first_line, std::to_string(stats.capped) + " corner blend(s) of this " +
+                               kind_name(run.kind) +
+                               " run were made smaller than asked to fit their edges");
+  if (stats.stops > 0)
+    warn(stats.first_line, std::to_string(stats.stops) + " near-reversal(s) in this " +
+                               kind_name(run.kind) + " run became exact stops");
+  if (stats.limit_exceeded_ticks > 0) {
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "%s run (lines %zu-%zu) exceeds a joint limit on %llu ticks: peak |qd| %.6g "
+                  "mm/s (limit %g), peak |qdd| %.6g mm/s^2 (limit %g)",
+                  kind_name(run.kind), stats.first_line, stats.last_line,
+                  static_cast<unsigned long long>(stats.limit_exceeded_ticks),
+                  stats.peak_joint_velocity.maxCoeff(), machine_.max_joint_velocity,
+                  stats.peak_joint_acceleration.maxCoeff(), machine_.max_joint_acceleration);
+    warn(stats.first_line, text);
+  }
+  sink_->on_run(stats);
+}
+
+template <typename K>
+void ProgramPlanner::step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
+                               const PathMap& map, const Run& run, double s_offset,
+                               RunStats& stats) {
+  Stepper stepper(path, motion, settings_.stepper);
+  const TrapezoidProfile<double>& profile = stepper.profile();
+  const bool cruise = profile.reaches_cruise();
+  const double step_length = profile.peak_speed() * profile.period();
+  const double vmax = machine_.max_joint_velocity * (1 + 1e-9);
+  const double amax = machine_.max_joint_acceleration * (1 + 1e-9);
+  const bool delta = machine_.kind == Kinematics::delta;
+  Setpoint sp, prev;
+  JointState js;
+  TickRecord record;
+  record.run = stats.index;
+  bool have_prev = false;
+  while (!stepper.done()) {
+    stepper.step(sp);
+    const KinematicsStatus status =
+        kinematics.joint_state(sp.position, sp.velocity, sp.acceleration, js);
+    const double l = map.polyline_at(sp.s);
+    const std::size_t edge = map.edge_at(l);
+    if (status != KinematicsStatus::ok) {
+      const std::size_t line = run.vertices[std::min(edge + 1, run.vertices.size() - 1)].line;
+      throw Error(ErrorKind::workspace,
+                  "the smoothed path leaves the workspace at " + point_text(sp.position) + ": " +
+                      to_string(status) + " (" + describe(status) + ")",
+                  SourceLocation{settings_.file_name, line, 0, ""});
+    }
+    record.s = s_offset + sp.s;
+    record.position = sp.position;
+    record.speed = sp.speed;
+    record.joints = js.position;
+    record.joint_velocity = js.velocity;
+    record.joint_acceleration = js.acceleration;
+    record.e = map.e_at(sp.s);
+
+    const double t = static_cast<double>(next_tick_) * settings_.motion.servo_period;
+    const Eigen::Vector3d qd = js.velocity.cwiseAbs(), qdd = js.acceleration.cwiseAbs();
+    if (qd.maxCoeff() > stats.peak_joint_velocity.maxCoeff()) stats.peak_velocity_time = t;
+    if (qdd.maxCoeff() > stats.peak_joint_acceleration.maxCoeff()) stats.peak_acceleration_time = t;
+    stats.peak_joint_velocity = stats.peak_joint_velocity.cwiseMax(qd);
+    stats.peak_joint_acceleration = stats.peak_joint_acceleration.cwiseMax(qdd);
+    stats.peak_speed = std::max(stats.peak_speed, sp.speed);
+    const bool over = delta ? (qd.maxCoeff() > vmax || qdd.maxCoeff() > amax)
+                            : (sp.velocity.norm() > vmax || sp.acceleration.norm() > amax);
+    if (over) {
+      ++stats.limit_exceeded_ticks;
+      ++totals_.limit_exceeded_ticks;
+      if (settings_.strict) {
+        const std::size_t line = run.vertices[std::min(edge + 1, run.vertices.size() - 1)].line;
+        char text[256];
+        std::snprintf(text, sizeof text,
+                      "at t = %.6g s, %s (%.6g, %.6g, %.6g): joint velocity |qd| = %.6g mm/s "
+                      "(limit %g), joint acceleration |qdd| = %.6g mm/s^2 (limit %g) at %g mm/s",
+                      t, kind_name(run.kind), sp.position.x(), sp.position.y(), sp.position.z(),
+                      delta ? qd.maxCoeff() : sp.velocity.norm(), machine_.max_joint_velocity,
+                      delta ? qdd.maxCoeff() : sp.acceleration.norm(),
+                      machine_.max_joint_acceleration, motion.speed);
+        throw Error(ErrorKind::infeasible, std::string("machine limit exceeded ") + text,
+                    SourceLocation{settings_.file_name, line, 0, ""});
+      }
+    }
+
+    // Ripple over cruise ticks: distance along the path between consecutive setpoints, the
+    // chord within one line segment, the path's arc length otherwise.
+    if (have_prev && cruise && prev.t >= profile.cruise_begin() && sp.t <= profile.cruise_end()) {
+      double ds;
+      if (sp.segment == prev.segment && path.segment(sp.segment).kind == SegmentKind::line) {
+        ds = (sp.position - prev.position).norm();
+      } else {
+        ds = path.segment(sp.segment).start + path.arc_length(sp.segment, sp.u) -
+             path.segment(prev.segment).start - path.arc_length(prev.segment, prev.u);
+      }
+      stats.ripple = std::max(stats.ripple, std::fabs(ds / step_length - 1));
+      ++stats.cruise_ticks;
+    }
+    emit(record);
+    ++stats.ticks;
+    prev = sp;
+    have_prev = true;
+  }
+}
+
+void ProgramPlanner::plan_extruder(const Run& run) {
+  const RunVertex& first = run.vertices.front();
+  const RunVertex& last = run.vertices.back();
+  const double change = last.e - first.e;
+  if (!(std::fabs(change) > 0)) {
+    ++totals_.skipped_runs;
+    warn(first.line, std::string("skipped a ") + kind_name(run.kind) + " without E change");
+    return;
+  }
+  JointState js;
+  const KinematicsStatus status =
+      machine_.kind == Kinematics::delta
+          ? machine_.delta.joint_state(first.position, Eigen::Vector3d::Zero(),
+                                       Eigen::Vector3d::Zero(), js)
+          : machine_.cartesian.joint_state(first.position, Eigen::Vector3d::Zero(),
+                                           Eigen::Vector3d::Zero(), js);
+  if (status != KinematicsStatus::ok)
+    throw Error(ErrorKind::workspace,
+                "point " + point_text(first.position) + " is outside the workspace: " +
+                    to_string(status) + " (" + describe(status) + ")",
+                SourceLocation{settings_.file_name, last.line, 0, ""});
+  MotionSettings motion = settings_.motion;
+  motion.speed =
+      last.feed > 0 ? std::min(last.feed, settings_.travel_speed) : settings_.travel_speed;
+  const TrapezoidProfile<double> profile(std::fabs(change), motion);
+
+  RunStats stats;
+  stats.index = next_run_++;
+  stats.kind = run.kind;
+  stats.first_line = run.vertices.size() > 1 ? run.vertices[1].line : first.line;
+  stats.last_line = last.line;
+  stats.vertices = run.vertices.size();
+  stats.paths = 1;
+  stats.length = std::fabs(change);
+  stats.speed = motion.speed;
+  stats.peak_speed = profile.peak_speed();
+  stats.start_time = static_cast<double>(next_tick_) * settings_.motion.servo_period;
+
+  TickRecord record;
+  record.run = stats.index;
+  record.position = first.position;
+  record.joints = js.position;
+  const double sign = change > 0 ? 1.0 : -1.0;
+  for (std::int64_t k = 0; k <= profile.ticks(); ++k) {
+    record.e = k >= profile.ticks() ? last.e : first.e + sign * profile.at_tick(k).s;
+    emit(record);
+    ++stats.ticks;
+  }
+  stats.duration = totals_.duration - stats.start_time;
+  ++totals_.runs;
+  sink_->on_run(stats);
+}
+
+}  // namespace steadyfeed

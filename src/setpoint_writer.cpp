@@ -1,0 +1,177 @@
+#include "steadyfeed/setpoint_writer.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cstring>
+#include <utility>
+
+namespace steadyfeed {
+
+namespace {
+
+std::string system_message(const std::string& what, const std::string& name, int error) {
+  return what + " '" + name + "': " + std::strerror(error);
+}
+
+char* put_double(char* p, double value) noexcept {
+  // Shortest representation that reads back to the same double; 32 bytes always suffice.
+  return std::to_chars(p, p + 32, value).ptr;
+}
+
+void put_le64(char* p, double value) noexcept {
+  std::uint64_t bits;
+  std::memcpy(&bits, &value, sizeof bits);
+  for (int i = 0; i < 8; ++i) p[i] = static_cast<char>((bits >> (8 * i)) & 0xffu);
+}
+
+void put_le32(std::string& out, std::uint32_t value) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((value >> (8 * i)) & 0xffu));
+}
+
+}  // namespace
+
+FileOutput::FileOutput(int fd, std::string name, bool owned)
+    : fd_(fd), owned_(owned), name_(std::move(name)), buffer_(buffer_size, '\0') {}
+
+FileOutput::FileOutput(const std::string& path) : FileOutput(-1, path, true) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw OutputError(system_message("cannot open output", path, errno));
+}
+
+FileOutput FileOutput::standard_output() {
+  return FileOutput(STDOUT_FILENO, "-", false);
+}
+
+FileOutput::FileOutput(FileOutput&& other) noexcept
+    : fd_(std::exchange(other.fd_, -1)),
+      owned_(other.owned_),
+      name_(std::move(other.name_)),
+      buffer_(std::move(other.buffer_)),
+      used_(std::exchange(other.used_, 0)),
+      bytes_(other.bytes_) {}
+
+FileOutput::~FileOutput() {
+  if (fd_ >= 0 && owned_) ::close(fd_);
+}
+
+void FileOutput::write_all(const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd_, data, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw OutputError(system_message("cannot write output", name_, errno));
+    }
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+}
+
+void FileOutput::write(const char* data, std::size_t size) {
+  if (fd_ < 0) throw OutputError("output '" + name_ + "' is closed");
+  bytes_ += size;
+  if (used_ + size > buffer_.size()) {
+    flush();
+    if (size >= buffer_.size()) {
+      write_all(data, size);
+      return;
+    }
+  }
+  std::memcpy(&buffer_[used_], data, size);
+  used_ += size;
+}
+
+void FileOutput::flush() {
+  if (used_ == 0) return;
+  const std::size_t n = used_;
+  used_ = 0;
+  write_all(buffer_.data(), n);
+}
+
+void FileOutput::close() {
+  if (fd_ < 0) return;
+  flush();
+  if (owned_) {
+    const int fd = std::exchange(fd_, -1);
+    if (::close(fd) != 0) throw OutputError(system_message("cannot close output", name_, errno));
+  } else {
+    fd_ = -1;
+  }
+}
+
+void FileOutput::discard() noexcept {
+  if (!owned_) return;
+  if (fd_ >= 0) ::close(std::exchange(fd_, -1));
+  used_ = 0;
+  ::unlink(name_.c_str());
+}
+
+std::size_t format_csv_row(const TickRecord& r, char* out) noexcept {
+  char* p = out;
+  const double values[10] = {r.t,     r.s,          r.position.x(), r.position.y(), r.position.z(),
+                             r.speed, r.joints.x(), r.joints.y(),   r.joints.z(),   r.e};
+  for (double v : values) {
+    p = put_double(p, v);
+    *p++ = ',';
+  }
+  p = std::to_chars(p, p + 24, r.run).ptr;
+  *p++ = '\n';
+  return static_cast<std::size_t>(p - out);
+}
+
+CsvWriter::CsvWriter(ByteSink& out) : out_(&out) {
+  std::string header;
+  for (const char* name : setpoint_columns) {
+    if (!header.empty()) header += ',';
+    header += name;
+  }
+  header += '\n';
+  out_->write(header.data(), header.size());
+}
+
+void CsvWriter::on_tick(const TickRecord& record) {
+  out_->write(row_, format_csv_row(record, row_));
+}
+
+std::string binary_header() {
+  std::string h(binary_magic, sizeof binary_magic);
+  put_le32(h, binary_version);
+  put_le32(h, static_cast<std::uint32_t>(setpoint_columns.size()));
+  std::string names;
+  for (const char* name : setpoint_columns) {
+    names += name;
+    names.push_back('\0');
+  }
+  std::size_t size = h.size() + 4 + names.size();
+  size = (size + 7) / 8 * 8;
+  put_le32(h, static_cast<std::uint32_t>(size));
+  h += names;
+  h.resize(size, '\0');
+  return h;
+}
+
+BinaryWriter::BinaryWriter(ByteSink& out) : out_(&out) {
+  const std::string header = binary_header();
+  out_->write(header.data(), header.size());
+}
+
+void BinaryWriter::on_tick(const TickRecord& r) {
+  char buffer[8 * setpoint_columns.size()];
+  const double values[setpoint_columns.size()] = {r.t,
+                                                  r.s,
+                                                  r.position.x(),
+                                                  r.position.y(),
+                                                  r.position.z(),
+                                                  r.speed,
+                                                  r.joints.x(),
+                                                  r.joints.y(),
+                                                  r.joints.z(),
+                                                  r.e,
+                                                  static_cast<double>(r.run)};
+  for (std::size_t i = 0; i < setpoint_columns.size(); ++i) put_le64(buffer + 8 * i, values[i]);
+  out_->write(buffer, sizeof buffer);
+}
+
+}  // namespace steadyfeed
