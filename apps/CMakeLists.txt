@@ -18,3 +18,8 @@ steadyfeed_set_warnings(planner_cli)
 add_executable(example_paper example_paper.cpp)
 target_link_libraries(example_paper PRIVATE steadyfeed::core)
 steadyfeed_set_warnings(example_paper)
+
+# Example: the paper's circle on a linear delta, joint acceleration peaks and max constant speed.
+add_executable(example_delta_circle example_delta_circle.cpp)
+target_link_libraries(example_delta_circle PRIVATE steadyfeed::steadyfeed)
+steadyfeed_set_warnings(example_delta_circle)

@@ -361,8 +361,8 @@ inline void check_acceleration(double acceleration) {
 
 }  // namespace detail
 
-// Every sample the scan and max_constant_speed() evaluate, in path order per segment (refined
-// blend maxima follow their blend's grid). Throws Error(workspace) at a point the machine cannot
+// Every sample the scan and max_constant_speed() evaluate, in path order (increasing arc
+// length; a segment's last sample and the next one's first are the same point). Throws Error(workspace) at a point the machine cannot
 // reach, Error(config) for bad settings, Error(input) for an empty path.
 //
 //   const auto samples = path_samples(path, LinearDelta{});
@@ -386,7 +386,10 @@ std::vector<PathSample> path_samples(const Path& path, const K& kin,
           out.push_back(sample);
       }
     } else {
+      const std::size_t first = out.size();
       detail::blend_samples(path, kin, i, scan, out);
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+                [](const PathSample& a, const PathSample& b) { return a.where.u < b.where.u; });
     }
   }
   return out;
