@@ -319,6 +319,41 @@ TEST(Feasibility, BadLimitsNameTheField) {
   EXPECT_THROW(scan(path, delta, {0.0, 100, 1e-3}, MachineLimits{}), Error);
 }
 
+TEST(Feasibility, OutsideTheWorkspaceAndBadSettingsThrow) {
+  const LinearDelta delta;
+  // 300 mm from the centre is beyond the default arms' reach.
+  const Path far = fx::parabola_path({{0, 0, 0}, {300, 0, 0}, {300, 10, 0}}, 1.0);
+  try {
+    max_constant_speed(far, delta, MachineLimits{}, 0.0);
+    ADD_FAILURE() << "an unreachable path was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::workspace);
+    EXPECT_NE(std::string(e.what()).find("outside the workspace"), std::string::npos) << e.what();
+  }
+  const Path path = circle();
+  ScanSettings bad;
+  bad.line_spacing = 0;
+  EXPECT_THROW(path_samples(path, delta, bad), Error);
+  bad = ScanSettings{};
+  bad.blend_samples = 0;
+  EXPECT_THROW(path_samples(path, delta, bad), Error);
+  EXPECT_THROW(slow_corners(path, delta, MachineLimits{}, -1.0), Error);
+  EXPECT_THROW(choose_speed(path, delta, MachineLimits{}, 0.0, 0.0, SpeedPolicy::fixed, 0.0),
+               Error);
+  EXPECT_THROW(path_samples(Path{}, delta), Error);
+}
+
+TEST(Feasibility, SamplesAreOrderedAndDenseEnough) {
+  const Path path = circle();
+  const auto samples = path_samples(path, LinearDelta{});
+  for (std::size_t k = 1; k < samples.size(); ++k) {
+    ASSERT_GE(samples[k].where.s, samples[k - 1].where.s - 1e-12) << k;
+    ASSERT_LE(samples[k].where.s - samples[k - 1].where.s, 0.5 + 1e-12) << k;
+  }
+  EXPECT_NEAR(samples.front().where.s, 0.0, 1e-15);
+  EXPECT_NEAR(samples.back().where.s, path.length(), 1e-9);
+}
+
 TEST(Feasibility, SlowCornersBecomeStops) {
   // Three corners of different sharpness.
   const std::vector<Eigen::Vector3d> pts = {

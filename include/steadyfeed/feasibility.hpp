@@ -362,8 +362,9 @@ inline void check_acceleration(double acceleration) {
 }  // namespace detail
 
 // Every sample the scan and max_constant_speed() evaluate, in path order (increasing arc
-// length; a segment's last sample and the next one's first are the same point). Throws Error(workspace) at a point the machine cannot
-// reach, Error(config) for bad settings, Error(input) for an empty path.
+// length; a segment's last sample and the next one's first are the same point). Throws
+// Error(workspace) at a point the machine cannot reach, Error(config) for bad settings,
+// Error(input) for an empty path.
 //
 //   const auto samples = path_samples(path, LinearDelta{});
 template <typename K>
@@ -497,13 +498,12 @@ struct CornerSpeed {
   MaxSpeedResult max;        // max constant speed over the blend's samples, ramps ignored [mm/s]
 };
 
-// The max constant speed of every blend on its own samples (cruise formula, a = 0), in path
-// order. Throws as max_constant_speed().
+namespace detail {
+
 template <typename K>
-std::vector<CornerSpeed> corner_speeds(const Path& path, const K& kin, const MachineLimits& limits,
-                                       const ScanSettings& scan = {}) {
-  validate(limits);
-  const std::vector<PathSample> samples = path_samples(path, kin, scan);
+std::vector<CornerSpeed> corner_speeds_over(const Path& path,
+                                            const std::vector<PathSample>& samples,
+                                            const MachineLimits& limits, double ts) {
   std::vector<CornerSpeed> out;
   std::size_t j = 0;
   while (j < samples.size()) {
@@ -518,12 +518,43 @@ std::vector<CornerSpeed> corner_speeds(const Path& path, const K& kin, const Mac
       c.corner = seg.corner;
       if (seg.corner >= 0 && static_cast<std::size_t>(seg.corner) < path.corners().size())
         c.vertex = path.corners()[static_cast<std::size_t>(seg.corner)].vertex;
-      c.max = detail::max_speed_over<K>(own, limits, 0.0, scan.servo_period, path.length());
+      c.max = max_speed_over<K>(own, limits, 0.0, ts, path.length());
       out.push_back(c);
     }
     j = end;
   }
   return out;
+}
+
+inline void check_corner_floor(double min_corner_speed) {
+  if (!(min_corner_speed >= 0) || !std::isfinite(min_corner_speed))
+    throw Error(ErrorKind::config, "min_corner_speed must be a non-negative number of mm/s, got " +
+                                       std::to_string(min_corner_speed));
+}
+
+inline std::vector<std::size_t> slow_vertices(const std::vector<CornerSpeed>& corners,
+                                              double min_corner_speed) {
+  std::vector<std::size_t> out;
+  for (const CornerSpeed& c : corners) {
+    if (c.max.speed < min_corner_speed) out.push_back(c.vertex);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+}  // namespace detail
+
+// The max constant speed of every blend on its own samples (cruise formula, a = 0), in path
+// order. Throws as max_constant_speed().
+//
+//   for (const CornerSpeed& c : corner_speeds(path, LinearDelta{}, limits)) use(c.max.speed);
+template <typename K>
+std::vector<CornerSpeed> corner_speeds(const Path& path, const K& kin, const MachineLimits& limits,
+                                       const ScanSettings& scan = {}) {
+  validate(limits);
+  return detail::corner_speeds_over<K>(path, path_samples(path, kin, scan), limits,
+                                       scan.servo_period);
 }
 
 // Polyline vertex indices (CornerReport::vertex) of the blends whose own max constant speed is
@@ -535,16 +566,8 @@ std::vector<CornerSpeed> corner_speeds(const Path& path, const K& kin, const Mac
 template <typename K>
 std::vector<std::size_t> slow_corners(const Path& path, const K& kin, const MachineLimits& limits,
                                       double min_corner_speed, const ScanSettings& scan = {}) {
-  if (!(min_corner_speed >= 0) || !std::isfinite(min_corner_speed))
-    throw Error(ErrorKind::config, "min_corner_speed must be a non-negative number of mm/s, got " +
-                                       std::to_string(min_corner_speed));
-  std::vector<std::size_t> out;
-  for (const CornerSpeed& c : corner_speeds(path, kin, limits, scan)) {
-    if (c.max.speed < min_corner_speed) out.push_back(c.vertex);
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
+  detail::check_corner_floor(min_corner_speed);
+  return detail::slow_vertices(corner_speeds(path, kin, limits, scan), min_corner_speed);
 }
 
 // Splits a polyline [mm] at the given inner vertex indices into runs that each end at one of
@@ -599,8 +622,10 @@ SpeedChoice choose_speed(const Path& path, const K& kin, const MachineLimits& li
   validate(limits);
   detail::check_acceleration(acceleration);
   SpeedChoice c;
-  c.stop_vertices = slow_corners(path, kin, limits, min_corner_speed, scan);
+  detail::check_corner_floor(min_corner_speed);
   std::vector<PathSample> samples = path_samples(path, kin, scan);
+  c.stop_vertices = detail::slow_vertices(
+      detail::corner_speeds_over<K>(path, samples, limits, scan.servo_period), min_corner_speed);
   const auto is_stop = [&](const PathSample& p) {
     if (p.where.corner < 0) return false;
     const std::size_t v = path.corners()[static_cast<std::size_t>(p.where.corner)].vertex;
