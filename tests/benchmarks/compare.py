@@ -75,7 +75,19 @@ def medians(data):
     for name, b in singles.items():
         if name not in rows and not b.get("error_occurred"):
             rows[name] = b
-    return [n for n in order if n in rows], rows
+    return sorted((n for n in order if n in rows), key=sort_key), rows
+
+
+IMPLS = ["exact", "taylor", "delta", "ours", "kdl"]
+
+
+def sort_key(name):
+    """Ticks, then construction, each by case and then ours before KDL; the rest as they came."""
+    parts = name.split("/")
+    if len(parts) == 3 and parts[0] in ("BM_tick", "BM_build") and parts[2] in CASES:
+        impl = IMPLS.index(parts[1]) if parts[1] in IMPLS else len(IMPLS)
+        return (0 if parts[0] == "BM_tick" else 1, CASES.index(parts[2]), impl, "")
+    return (2, 0, 0, "")
 
 
 def fmt_rate(x):
