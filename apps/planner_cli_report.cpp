@@ -85,6 +85,19 @@ nlohmann::json run_json(const RunStats& r) {
   j["peak_joint_velocity_time_s"] = r.peak_velocity_time;
   j["peak_joint_acceleration_time_s"] = r.peak_acceleration_time;
   j["limit_exceeded_ticks"] = r.limit_exceeded_ticks;
+  j["speed_used_mm_s"] = r.speed_used;
+  if (r.scanned) {
+    j["feasibility"] = {{"max_feasible_speed_mm_s", r.max_feasible_speed},
+                        {"binding_limit", r.binding_limit},
+                        {"binding_joint", r.binding_joint},
+                        {"binding_line", r.binding_line},
+                        {"binding_position_mm", vec(r.binding_position)},
+                        {"feasible", r.feasible},
+                        {"speed_lowered", r.lowered},
+                        {"slow_corners", r.slow_corners}};
+  } else {
+    j["feasibility"] = nullptr;
+  }
   return j;
 }
 

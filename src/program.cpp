@@ -27,6 +27,8 @@ ProgramSettings program_settings(const Config& config, const std::string& file_n
   out.motion = {p.speed, p.acceleration, p.servo_period};
   out.travel_speed = p.travel_speed;
   out.stepper = p.stepper;
+  out.speed_policy = p.speed_policy;
+  out.min_corner_speed = p.min_corner_speed;
   out.file_name = file_name;
   return out;
 }
@@ -272,10 +274,18 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
     map.knot_s.push_back(path.length());
     map.knot_l.push_back(std::max(end_l, map.knot_l.back()));
     map.vertex = 0;
-    if (machine_.kind == Kinematics::delta)
-      step_path(machine_.delta, path, motion, map, run, s_offset, stats);
-    else
-      step_path(machine_.cartesian, path, motion, map, run, s_offset, stats);
+    MotionSettings path_motion = motion;
+    if (machine_.kind == Kinematics::delta) {
+      path_motion.speed = choose_path_speed(machine_.delta, path, motion, map, run, stats);
+      map.vertex = 0;
+      step_path(machine_.delta, path, path_motion, map, run, s_offset, stats);
+    } else {
+      path_motion.speed = choose_path_speed(machine_.cartesian, path, motion, map, run, stats);
+      map.vertex = 0;
+      step_path(machine_.cartesian, path, path_motion, map, run, s_offset, stats);
+    }
+    stats.speed_used =
+        stats.speed_used > 0 ? std::min(stats.speed_used, path_motion.speed) : path_motion.speed;
     s_offset += path.length();
     start_l = end_l;
   }
@@ -304,6 +314,70 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
     warn(stats.first_line, text);
   }
   sink_->on_run(stats);
+}
+
+template <typename K>
+double ProgramPlanner::choose_path_speed(const K& kinematics, const Path& path,
+                                         const MotionSettings& motion, const PathMap& map,
+                                         const Run& run, RunStats& stats) {
+  if (!settings_.feasibility_scan) return motion.speed;
+  MachineLimits limits;
+  if (machine_.kind == Kinematics::delta) {
+    limits.max_joint_velocity = machine_.max_joint_velocity;
+    limits.max_joint_acceleration = machine_.max_joint_acceleration;
+  } else {
+    limits.max_speed = machine_.max_joint_velocity;
+    limits.max_acceleration = machine_.max_joint_acceleration;
+  }
+  ScanSettings scan;
+  scan.servo_period = motion.servo_period;
+  SpeedChoice choice;
+  try {
+    choice = choose_speed(path, kinematics, limits, motion.speed, motion.acceleration,
+                          settings_.speed_policy, settings_.min_corner_speed, scan);
+  } catch (Error& error) {
+    if (error.kind() != ErrorKind::workspace) throw;
+    const std::size_t line = run.vertices.back().line;
+    throw Error(ErrorKind::workspace, "the smoothed path leaves the workspace: " + error.message(),
+                SourceLocation{settings_.file_name, line, 0, ""});
+  }
+  const MaxSpeedResult& m = choice.max;
+  const std::size_t edge = map.edge_at(map.polyline_at(m.where.s));
+  const std::size_t line = run.vertices[std::min(edge + 1, run.vertices.size() - 1)].line;
+  if (!stats.scanned || m.speed < stats.max_feasible_speed) {
+    stats.max_feasible_speed = m.speed;
+    stats.binding_limit = to_string(m.binding);
+    stats.binding_joint = m.joint;
+    stats.binding_line = line;
+    stats.binding_position = m.where.position;
+  }
+  stats.scanned = true;
+  stats.lowered = stats.lowered || choice.lowered;
+  stats.slow_corners += choice.stop_vertices.size();
+  for (std::size_t v : choice.stop_vertices) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "corner at %s needs less than planner.min_corner_speed = %g mm/s; it is "
+                  "stepped at the run's speed (exact stops are not inserted)",
+                  point_text(run.vertices[v].position).c_str(), settings_.min_corner_speed);
+    warn(run.vertices[v].line, text);
+  }
+  if (!choice.feasible) {
+    stats.feasible = false;
+    const char* joint = m.joint < 0                          ? "tool"
+                        : machine_.kind == Kinematics::delta ? LinearDelta::joint_name(m.joint)
+                                                             : Cartesian::joint_name(m.joint);
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "%s run: speed %g mm/s is infeasible; the largest feasible constant speed is "
+                  "%.6g mm/s, bound by %s of %s at %s",
+                  kind_name(run.kind), choice.speed, m.speed, to_string(m.binding), joint,
+                  point_text(m.where.position).c_str());
+    if (settings_.strict)
+      throw Error(ErrorKind::infeasible, text, SourceLocation{settings_.file_name, line, 0, ""});
+    warn(line, text);
+  }
+  return choice.speed > 0 ? choice.speed : motion.speed;
 }
 
 template <typename K>
@@ -355,7 +429,7 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
     if (over) {
       ++stats.limit_exceeded_ticks;
       ++totals_.limit_exceeded_ticks;
-      if (settings_.strict) {
+      if (settings_.strict && !settings_.feasibility_scan) {
         const std::size_t line = run.vertices[std::min(edge + 1, run.vertices.size() - 1)].line;
         char text[256];
         std::snprintf(text, sizeof text,
@@ -425,6 +499,7 @@ void ProgramPlanner::plan_extruder(const Run& run) {
   stats.paths = 1;
   stats.length = std::fabs(change);
   stats.speed = motion.speed;
+  stats.speed_used = motion.speed;
   stats.peak_speed = profile.peak_speed();
   stats.start_time = static_cast<double>(next_tick_) * settings_.motion.servo_period;
 

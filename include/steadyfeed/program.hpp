@@ -41,6 +41,7 @@
 
 #include "steadyfeed/cartesian.hpp"
 #include "steadyfeed/config.hpp"
+#include "steadyfeed/feasibility.hpp"
 #include "steadyfeed/gcode.hpp"
 #include "steadyfeed/linear_delta.hpp"
 #include "steadyfeed/path_builder.hpp"
@@ -79,6 +80,12 @@ struct ProgramSettings {
   bool strict = false;
   // A run starting farther than this from the last position gets a travel before it [mm].
   double gap_distance = 1e-6;
+  // Cruise speed choice per path: fixed (reported when infeasible) or max_feasible.
+  SpeedPolicy speed_policy = SpeedPolicy::fixed;
+  // Blends whose own feasible speed is below this are reported as exact-stop candidates [mm/s].
+  double min_corner_speed = 1.0;
+  // Run the joint-limit scan of feasibility.hpp before stepping each path.
+  bool feasibility_scan = true;
 };
 
 // Library settings from a validated configuration; `file_name` names the input in messages.
@@ -119,6 +126,7 @@ struct RunStats {
   double polyline_length = 0;      // XYZ polyline length [mm]
   double length = 0;               // smoothed path length (|delta e| for E-only runs) [mm]
   double speed = 0;                // cruise speed asked for [mm/s]
+  double speed_used = 0;           // lowest cruise speed used over the run's paths [mm/s]
   double peak_speed = 0;           // highest path speed reached [mm/s]
   double start_time = 0;           // time of the first record [s]
   double duration = 0;             // time from first to last record [s]
@@ -134,6 +142,16 @@ struct RunStats {
   double peak_velocity_time = 0;           // time of the largest |qd| [s]
   double peak_acceleration_time = 0;       // time of the largest |qdd| [s]
   std::uint64_t limit_exceeded_ticks = 0;  // ticks above a joint limit [count]
+  // Feasibility scan (feasibility.hpp), the path with the lowest max constant speed:
+  bool scanned = false;           // a scan was made [-]
+  double max_feasible_speed = 0;  // largest feasible constant speed [mm/s]
+  std::string binding_limit;      // LimitKind that binds it, as spelled in the enum
+  int binding_joint = -1;         // joint of a joint limit, -1 for tool limits [-]
+  std::size_t binding_line = 0;   // source line of the polyline edge or corner there
+  Eigen::Vector3d binding_position = Eigen::Vector3d::Zero();  // where it binds [mm]
+  bool feasible = true;          // every path's speed keeps the scanned limits [-]
+  bool lowered = false;          // max_feasible lowered the speed of a path [-]
+  std::size_t slow_corners = 0;  // blends below planner.min_corner_speed [count]
 };
 
 // Program totals.
@@ -184,6 +202,9 @@ class ProgramPlanner final : public RunSink {
   void warn(std::size_t line, std::string message);
   void plan_motion(const Run& run, bool inserted);
   void plan_extruder(const Run& run);
+  template <typename K>
+  double choose_path_speed(const K& kinematics, const Path& path, const MotionSettings& motion,
+                           const PathMap& map, const Run& run, RunStats& stats);
   template <typename K>
   void step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
                  const PathMap& map, const Run& run, double s_offset, RunStats& stats);
