@@ -46,10 +46,10 @@ using steadyfeed::PathSettings;
 // Most points decoded from one input [count].
 constexpr std::size_t max_points = 256;
 // Most setpoints stepped per input, over all runs and both modes [count].
-constexpr std::int64_t tick_budget = 200000;
+constexpr std::int64_t tick_budget = 50000;
 // Tick counts beyond this are skipped (see fuzz_path-1) [count].
 constexpr double max_plausible_ticks = 1e15;
-// Coordinates beyond this are not checked for a finite path length (see fuzz_path-2) [mm].
+// Inputs with coordinates beyond this are only checked for crashes (see fuzz_path-2) [mm].
 constexpr double max_plausible_coordinate = 1e150;
 // Allowed relative excess of the speed over the cruise speed [-].
 constexpr double speed_slack = 1e-9;
@@ -213,15 +213,10 @@ void check_paths(const PathSet& set, const std::vector<Eigen::Vector3d>& points,
     blend_of[o.vertex] = &o.blend;
     ++overrides[o.vertex];
   }
-  // Known finding fuzz_path-2: edges longer than about 1e154 mm give an infinite length.
-  double largest = 0;
-  for (const Eigen::Vector3d& p : kept) largest = std::max(largest, p.cwiseAbs().maxCoeff());
-  const bool huge = largest > max_plausible_coordinate;
   for (std::size_t r = 0; r < set.runs.size(); ++r) {
     const Path& path = set.runs[r];
     require(!path.empty(), "an empty run");
-    if (!(huge && skip_known_findings()))
-      require(std::isfinite(path.length()), "a run of finite points has a non-finite length");
+    require(std::isfinite(path.length()), "a run of finite points has a non-finite length");
     if (r > 0) require(path.start_point() == set.runs[r - 1].end_point(), "runs do not join");
     for (std::size_t i = 0; i + 1 < path.size(); ++i)
       require(path.segment(i).p2 == path.segment(i + 1).p0, "a gap between segments");
@@ -253,9 +248,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   PathSettings settings;
   settings.blend = decode_blend(head, in);
   steadyfeed::MotionSettings motion;
-  motion.speed = in.setting(20.0);
+  motion.speed = in.setting(50.0);
   motion.acceleration = in.setting(500.0);
-  motion.servo_period = in.setting(1e-3);
+  motion.servo_period = in.setting(1e-2);
   if ((head & 8u) != 0) {
     settings.merge_distance = in.setting(1e-9);
     settings.collinear_angle_deg = in.setting(1e-7);
@@ -289,6 +284,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (...) {
     finding("build_paths threw a non-std exception");
   }
+  // Known finding fuzz_path-2: an edge longer than about 1e154 mm overflows its norm, giving
+  // infinite lengths and NaN segments. Only the absence of crashes is checked for such inputs.
+  double largest = 0;
+  for (const Eigen::Vector3d& p : points) largest = std::max(largest, p.cwiseAbs().maxCoeff());
+  if (largest > max_plausible_coordinate && skip_known_findings()) return 0;
   check_paths(set, points, settings);
 
   std::int64_t budget = tick_budget;

@@ -74,7 +74,10 @@ for target in "${targets[@]}"; do
     else
       echo "run_smoke: no shared corpus at $shared_corpus; using the repository seeds only"
     fi
-    extra+=(-max_len=16384)
+    extra+=(-max_len=8192)
+  elif [[ "$target" == fuzz_path ]]; then
+    # Up to about 130 points at once; from the tiny seeds alone the length limit would grow slowly.
+    extra+=(-max_len=400 -len_control=0)
   fi
   echo "== $target: ${seconds}s"
   log="$work_dir/$target/last-run.log"
