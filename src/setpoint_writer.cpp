@@ -1,6 +1,7 @@
 #include "steadyfeed/setpoint_writer.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -39,6 +40,9 @@ FileOutput::FileOutput(int fd, std::string name, bool owned)
 FileOutput::FileOutput(const std::string& path) : FileOutput(-1, path, true) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw OutputError(system_message("cannot open output", path, errno));
+  // Only a regular file may be removed after an error, never a device such as /dev/null.
+  struct stat info;
+  removable_ = ::fstat(fd_, &info) == 0 && S_ISREG(info.st_mode);
 }
 
 FileOutput FileOutput::standard_output() {
@@ -48,6 +52,7 @@ FileOutput FileOutput::standard_output() {
 FileOutput::FileOutput(FileOutput&& other) noexcept
     : fd_(std::exchange(other.fd_, -1)),
       owned_(other.owned_),
+      removable_(other.removable_),
       name_(std::move(other.name_)),
       buffer_(std::move(other.buffer_)),
       used_(std::exchange(other.used_, 0)),
@@ -105,7 +110,8 @@ void FileOutput::discard() noexcept {
   if (!owned_) return;
   if (fd_ >= 0) ::close(std::exchange(fd_, -1));
   used_ = 0;
-  ::unlink(name_.c_str());
+  if (removable_) ::unlink(name_.c_str());
+  removable_ = false;
 }
 
 std::size_t format_csv_row(const TickRecord& r, char* out) noexcept {

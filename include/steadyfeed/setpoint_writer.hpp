@@ -82,7 +82,8 @@ class FileOutput final : public ByteSink {
   void flush() override;
   // Flushes and closes; throws OutputError if that or any earlier write failed.
   void close();
-  // Closes and removes the file (after an error); does nothing for standard output.
+  // Closes and removes the file (after an error) if it is a regular file; never removes a device
+  // or standard output.
   void discard() noexcept;
   // Name for messages ("-" for standard output).
   const std::string& name() const noexcept { return name_; }
@@ -95,6 +96,7 @@ class FileOutput final : public ByteSink {
 
   int fd_ = -1;
   bool owned_ = false;
+  bool removable_ = false;  // a regular file opened by us
   std::string name_;
   std::string buffer_;
   std::size_t used_ = 0;
