@@ -57,6 +57,7 @@ for target in "${targets[@]}"; do
   mkdir -p "$corpus" "$artifacts"
   seeds=("$script_dir/seeds/$target")
   extra=()
+  [[ -f "$script_dir/$target.dict" ]] && extra+=(-dict="$script_dir/$target.dict")
   if [[ "$target" == fuzz_gcode ]]; then
     if [[ -d "$shared_corpus" ]]; then
       # libFuzzer takes seed directories, so link the chosen files into a scratch directory.
