@@ -30,13 +30,14 @@ Scalar arc_length(const Bezier<1, Dim, Scalar>& line, Scalar u) noexcept {
 }
 
 // Arc length s(u) of one quadratic Bezier, with the constants of its closed form computed once
-// so that each evaluation costs one square root and one asinh (the per-tick exact stepper calls
-// it). |b'(u)| = 2 |A + u B| with A = P1 - P0, B = P0 - 2 P1 + P2 is the square root of a
-// quadratic whose complex roots sit at u0 +- i sqrt(m / a) (u0 the parameter of least speed, m
-// that least squared half-speed). When those roots are within 1 of [0, 1] the integrand is too
-// sharp for a fixed rule and the closed form (asinh) is used, which is well conditioned exactly
-// there (|u0| <= 2); further away the 16-point rule converges to machine precision and avoids
-// the closed form's cancellation for nearly straight blends.
+// so that each evaluation is cheap (the per-tick exact stepper calls it). |b'(u)| = 2 |A + u B|
+// with A = P1 - P0, B = P0 - 2 P1 + P2 is the square root of a quadratic whose complex roots sit
+// at u0 +- i sqrt(m / a) (u0 the parameter of least speed, m that least squared half-speed); d is
+// their distance from [0, 1]. When d < 1 the integrand is too sharp for a fixed rule and the
+// closed form (asinh) is used, which is well conditioned exactly there (|u0| <= 2). Farther away
+// an n-point Gauss-Legendre rule converges like rho^(-2n) with rho about 4d, and the closed form
+// would lose digits to cancellation (nearly straight blends): 16 points for d < 4, 8 for d < 40,
+// 4 beyond, each below 1e-17 relative; a blend flatter than that is almost a line.
 template <int Dim = 3, typename Scalar = double>
 class QuadraticArcLength {
  public:
@@ -53,13 +54,17 @@ class QuadraticArcLength {
                curve.control_point(2)) {
     const Scalar a = b_vec_.squaredNorm();
     const Scalar c = a_vec_.squaredNorm();
+    // With a <= 1e-4 c the roots are at least ~100 away (Cauchy-Schwarz): fewest nodes.
     if (!(a > Scalar(0) && a > c * Scalar(1e-4))) return;
     u_min_ = -a_vec_.dot(b_vec_) / a;
     m_ = (a_vec_ + u_min_ * b_vec_).squaredNorm();
     const Scalar outside =
         u_min_ < Scalar(0) ? -u_min_ : (u_min_ > Scalar(1) ? u_min_ - Scalar(1) : Scalar(0));
-    if (!(outside * outside + m_ / a < Scalar(1))) return;
-    closed_ = true;
+    const Scalar d2 = outside * outside + m_ / a;
+    rule_ = d2 < Scalar(1) ? Rule::closed
+                           : (d2 < Scalar(16) ? Rule::gauss16
+                                              : (d2 < Scalar(1600) ? Rule::gauss8 : Rule::gauss4));
+    if (rule_ != Rule::closed) return;
     sqrt_a_ = std::sqrt(a);
     sqrt_m_ = std::sqrt(m_);
     at_zero_ = primitive(-u_min_, a_vec_.norm());
@@ -67,15 +72,27 @@ class QuadraticArcLength {
 
   // Arc length from 0 to u [mm].
   Scalar operator()(Scalar u) const noexcept {
-    if (closed_) return primitive(u - u_min_, (a_vec_ + u * b_vec_).norm()) - at_zero_;
-    return gauss_legendre<16, Scalar>(
-        [&](Scalar t) { return Scalar(2) * (a_vec_ + t * b_vec_).norm(); }, Scalar(0), u);
+    const auto speed = [&](Scalar t) { return Scalar(2) * (a_vec_ + t * b_vec_).norm(); };
+    switch (rule_) {
+      case Rule::closed:
+        return primitive(u - u_min_, (a_vec_ + u * b_vec_).norm()) - at_zero_;
+      case Rule::gauss16:
+        return gauss_legendre<16, Scalar>(speed, Scalar(0), u);
+      case Rule::gauss8:
+        return gauss_legendre<8, Scalar>(speed, Scalar(0), u);
+      case Rule::gauss4:
+      default:
+        return gauss_legendre<4, Scalar>(speed, Scalar(0), u);
+    }
   }
 
   // Parametric speed |b'(u)| [mm], cheaper than a full evaluation of the curve.
   Scalar speed(Scalar u) const noexcept { return Scalar(2) * (a_vec_ + u * b_vec_).norm(); }
 
  private:
+  // How s(u) is evaluated, chosen from the distance of the speed's complex roots.
+  enum class Rule : unsigned char { closed, gauss16, gauss8, gauss4 };
+
   // 2 * antiderivative of sqrt(a t^2 + m) at t = u - u_min, given half_speed = sqrt(a t^2 + m).
   Scalar primitive(Scalar t, Scalar half_speed) const noexcept {
     Scalar r = t * half_speed;
@@ -90,7 +107,7 @@ class QuadraticArcLength {
   Scalar sqrt_a_ = 0;              // |B| [mm]
   Scalar sqrt_m_ = 0;              // sqrt(m) [mm]
   Scalar at_zero_ = 0;             // primitive at u = 0 [mm]
-  bool closed_ = false;            // closed form in use
+  Rule rule_ = Rule::gauss4;       // evaluation method
 };
 
 // Length of a quadratic Bezier from u = 0 to u [mm] (see QuadraticArcLength).

@@ -93,8 +93,19 @@ class Bezier {
     Vector first;   // db/du
     Vector second;  // d2b/du2
   };
-  // Position and both derivatives at u.
-  Jet jet(Scalar u) const noexcept { return {point(u), derivative(u), second_derivative(u)}; }
+  // Position and both derivatives at u. The quadratic (every blend, every tick) is written out
+  // in Bernstein form, sharing the basis values; other degrees use de Casteljau.
+  Jet jet(Scalar u) const noexcept {
+    if constexpr (Degree == 2) {
+      const Scalar v = Scalar(1) - u;
+      const Vector d0 = points_.col(1) - points_.col(0), d1 = points_.col(2) - points_.col(1);
+      return {(v * v) * points_.col(0) + (Scalar(2) * u * v) * points_.col(1) +
+                  (u * u) * points_.col(2),
+              Scalar(2) * (v * d0 + u * d1), Scalar(2) * (d1 - d0)};
+    } else {
+      return {point(u), derivative(u), second_derivative(u)};
+    }
+  }
 
  private:
   ControlPoints points_;

@@ -11,6 +11,15 @@ namespace steadyfeed {
 template <int N>
 struct GaussLegendre;
 
+// 4-point rule: exact for polynomials of degree 7.
+template <>
+struct GaussLegendre<4> {
+  static constexpr std::array<double, 2> nodes = {0.861136311594052575224,
+                                                  0.339981043584856264803};
+  static constexpr std::array<double, 2> weights = {0.347854845137453857373,
+                                                    0.652145154862546142627};
+};
+
 // 8-point rule: exact for polynomials of degree 15.
 template <>
 struct GaussLegendre<8> {
