@@ -278,10 +278,12 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
     if (machine_.kind == Kinematics::delta) {
       path_motion.speed = choose_path_speed(machine_.delta, path, motion, map, run, stats);
       map.vertex = 0;
+      map.knot = 0;
       step_path(machine_.delta, path, path_motion, map, run, s_offset, stats);
     } else {
       path_motion.speed = choose_path_speed(machine_.cartesian, path, motion, map, run, stats);
       map.vertex = 0;
+      map.knot = 0;
       step_path(machine_.cartesian, path, path_motion, map, run, s_offset, stats);
     }
     stats.speed_used =

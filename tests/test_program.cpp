@@ -1,0 +1,257 @@
+// ProgramPlanner and the setpoint writers, checked against independent computations.
+#include <gtest/gtest.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "steadyfeed/program.hpp"
+#include "steadyfeed/setpoint_writer.hpp"
+
+namespace {
+
+using namespace steadyfeed;
+
+struct Collect final : TickSink {
+  std::vector<TickRecord> ticks;
+  std::vector<RunStats> runs;
+  std::vector<ProgramWarning> warnings;
+  void on_tick(const TickRecord& r) override { ticks.push_back(r); }
+  void on_run(const RunStats& s) override { runs.push_back(s); }
+  void on_warning(const ProgramWarning& w) override { warnings.push_back(w); }
+};
+
+Run make_run(RunKind kind, const std::vector<Eigen::Vector3d>& pts, double e0, double per_mm,
+             std::size_t first_line) {
+  Run run;
+  run.kind = kind;
+  double e = e0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (i > 0) e += per_mm * (pts[i] - pts[i - 1]).norm();
+    RunVertex v;
+    v.position = pts[i];
+    v.e = e;
+    v.line = first_line + i;
+    v.feed = 30;
+    run.vertices.push_back(v);
+  }
+  return run;
+}
+
+ProgramSettings settings_for(double speed) {
+  ProgramSettings s = program_settings(default_config(), "test.gcode");
+  s.motion = {speed, 200.0, 1e-3};
+  s.path.blend = {BlendShape::parabola, BlendSizing::delta, 1.0, 1.0};
+  return s;
+}
+
+// Invariants every stream must satisfy: constant time step, bounded steps, rest at run ends.
+void check_stream(const std::vector<TickRecord>& ticks, double ts, double vmax) {
+  ASSERT_FALSE(ticks.empty());
+  EXPECT_EQ(ticks.front().speed, 0.0);
+  for (std::size_t k = 1; k < ticks.size(); ++k) {
+    const TickRecord &a = ticks[k - 1], &b = ticks[k];
+    EXPECT_NEAR(b.t - a.t, ts, 1e-9) << k;
+    EXPECT_LE((b.position - a.position).norm(), vmax * ts + 1e-9) << k;
+    if (b.run != a.run) {
+      EXPECT_EQ(a.speed, 0.0) << "run must end at rest, tick " << k;
+      EXPECT_EQ(b.speed, 0.0) << "run must start at rest, tick " << k;
+      EXPECT_EQ(b.s, 0.0);
+      EXPECT_EQ(b.position, a.position);
+    }
+  }
+  EXPECT_EQ(ticks.back().speed, 0.0);
+}
+
+TEST(Program, ExtruderFollowsArcLengthAndEndsOnLastE) {
+  Collect sink;
+  ProgramPlanner planner(settings_for(20), make_machine(default_config().machine), sink);
+  const double per_mm = 0.05;
+  planner.on_run(make_run(RunKind::extrusion, {{0, 0, 0}, {30, 0, 0}, {30, 20, 0}, {60, 20, 0}},
+                          2.0, per_mm, 10));
+  ASSERT_EQ(sink.runs.size(), 1u);
+  check_stream(sink.ticks, 1e-3, 20);
+  EXPECT_DOUBLE_EQ(sink.ticks.front().e, 2.0);
+  EXPECT_DOUBLE_EQ(sink.ticks.back().e, 2.0 + per_mm * 80);
+  // On straight parts, e advances by per_mm per mm of path, also on the ramps.
+  const double blend_start = 30 - 1.0;  // first blend entry at s = 29
+  for (std::size_t k = 1; k < sink.ticks.size(); ++k) {
+    const TickRecord &a = sink.ticks[k - 1], &b = sink.ticks[k];
+    EXPECT_GE(b.e, a.e);
+    if (b.s < blend_start) {
+      EXPECT_NEAR(b.e - a.e, per_mm * (b.s - a.s), 1e-12) << k;
+    }
+  }
+}
+
+TEST(Program, JointsAreInverseKinematicsOfPositions) {
+  Collect sink;
+  const Machine machine = make_machine(default_config().machine);
+  ProgramPlanner planner(settings_for(20), machine, sink);
+  planner.on_run(make_run(RunKind::extrusion, {{0, 0, 5}, {20, 10, 5}, {-10, 30, 6}}, 0, 0.1, 1));
+  for (const TickRecord& r : sink.ticks) {
+    Eigen::Vector3d p;
+    ASSERT_EQ(machine.delta.forward(r.joints, p), KinematicsStatus::ok);
+    EXPECT_LE((p - r.position).norm(), 1e-9);
+  }
+}
+
+TEST(Program, GapBetweenRunsGetsATravelAndTimeStaysContinuous) {
+  Collect sink;
+  ProgramPlanner planner(settings_for(20), make_machine(default_config().machine), sink);
+  planner.on_run(make_run(RunKind::extrusion, {{0, 0, 0}, {10, 0, 0}}, 0, 0.1, 1));
+  planner.on_run(make_run(RunKind::extrusion, {{0, 0, 0}, {0, 10, 0}}, 1, 0.1, 5));  // G28-like
+  ASSERT_EQ(sink.runs.size(), 3u);
+  EXPECT_TRUE(sink.runs[1].inserted);
+  EXPECT_EQ(sink.runs[1].kind, RunKind::travel);
+  ASSERT_FALSE(sink.warnings.empty());
+  EXPECT_EQ(sink.warnings.front().line, 5u);
+  check_stream(sink.ticks, 1e-3, 150);
+}
+
+TEST(Program, RetractionMovesOnlyTheExtruder) {
+  Collect sink;
+  ProgramPlanner planner(settings_for(20), make_machine(default_config().machine), sink);
+  steadyfeed::Run r;
+  r.kind = RunKind::retraction;
+  r.vertices.resize(2);
+  r.vertices[0].e = 5;
+  r.vertices[1].e = 4;
+  r.vertices[1].feed = 30;
+  r.vertices[1].line = 7;
+  planner.on_run(std::move(r));
+  ASSERT_EQ(sink.runs.size(), 1u);
+  EXPECT_DOUBLE_EQ(sink.ticks.front().e, 5.0);
+  EXPECT_DOUBLE_EQ(sink.ticks.back().e, 4.0);
+  for (std::size_t k = 1; k < sink.ticks.size(); ++k) {
+    EXPECT_EQ(sink.ticks[k].position, sink.ticks[0].position);
+    EXPECT_LE(sink.ticks[k - 1].e - sink.ticks[k].e, 30 * 1e-3 + 1e-12);  // feed bound
+    EXPECT_LE(sink.ticks[k].e, sink.ticks[k - 1].e);
+  }
+}
+
+TEST(Program, DegenerateRunIsSkippedWithAWarning) {
+  Collect sink;
+  ProgramPlanner planner(settings_for(20), make_machine(default_config().machine), sink);
+  planner.on_run(make_run(RunKind::travel, {{1, 1, 1}, {1, 1, 1}}, 0, 0, 3));
+  EXPECT_EQ(planner.totals().skipped_runs, 1u);
+  EXPECT_TRUE(sink.ticks.empty());
+  ASSERT_EQ(sink.warnings.size(), 1u);
+  EXPECT_NE(sink.warnings[0].message.find("skipped"), std::string::npos);
+}
+
+TEST(Program, PointOutsideWorkspaceNamesTheLine) {
+  Collect sink;
+  ProgramPlanner planner(settings_for(20), make_machine(default_config().machine), sink);
+  try {
+    planner.on_run(make_run(RunKind::extrusion, {{0, 0, 0}, {10, 0, 0}, {400, 0, 0}}, 0, 0.1, 40));
+    FAIL() << "expected a workspace error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::workspace);
+    EXPECT_EQ(e.where().line, 42u);
+    EXPECT_EQ(e.where().file, "test.gcode");
+  }
+}
+
+TEST(Program, RippleIsMeasuredAndTiny) {
+  Collect sink;
+  ProgramPlanner planner(settings_for(10), make_machine(default_config().machine), sink);
+  std::vector<ListedPoint> pts;
+  for (int k = 0; k <= 72; ++k)
+    pts.push_back(
+        {Eigen::Vector3d(20 * std::cos(2 * M_PI * k / 72), 20 * std::sin(2 * M_PI * k / 72), 0),
+         static_cast<std::size_t>(k + 1)});
+  planner.plan_points(pts);
+  ASSERT_EQ(sink.runs.size(), 1u);
+  EXPECT_GT(sink.runs[0].cruise_ticks, 1000u);
+  EXPECT_LT(sink.runs[0].ripple, 1e-6);
+  EXPECT_TRUE(sink.runs[0].scanned);
+  EXPECT_GT(sink.runs[0].max_feasible_speed, 10.0);
+  // Independent ripple: chord lengths between ticks over cruise, corrected for nothing; blends
+  // are long compared with v Ts so chord and arc agree to 1e-6 relative.
+  double worst = 0;
+  for (std::size_t k = 1; k < sink.ticks.size(); ++k) {
+    if (sink.ticks[k - 1].speed != 10.0 || sink.ticks[k].speed != 10.0) continue;
+    const double ds = (sink.ticks[k].position - sink.ticks[k - 1].position).norm();
+    worst = std::max(worst, std::fabs(ds / (10 * 1e-3) - 1));
+  }
+  EXPECT_LT(worst, 1e-5);
+}
+
+TEST(Program, StrictInfeasibleThrows) {
+  Collect sink;
+  Config config = default_config();
+  config.machine.max_joint_acceleration = 10;
+  ProgramSettings s = settings_for(40);
+  s.strict = true;
+  ProgramPlanner planner(s, make_machine(config.machine), sink);
+  try {
+    planner.on_run(make_run(RunKind::extrusion, {{0, 0, 0}, {30, 0, 0}, {30, 20, 0}}, 0, 0.1, 1));
+    FAIL() << "expected infeasible";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::infeasible);
+  }
+}
+
+TEST(SetpointWriter, CsvRowsReadBackExactly) {
+  TickRecord r;
+  r.t = 0.1 + 0.2;
+  r.s = 1.0 / 3.0;
+  r.position = {M_PI, -1e-300, 123456.789};
+  r.speed = 5e-5;
+  r.joints = {226.88102609076856, std::nextafter(1.0, 2.0), -0.0};
+  r.e = 2.5;
+  r.run = 12345678901ull;
+  char row[max_csv_row];
+  const std::size_t n = format_csv_row(r, row);
+  ASSERT_EQ(row[n - 1], '\n');
+  const double expected[10] = {
+      r.t,     r.s,          r.position.x(), r.position.y(), r.position.z(),
+      r.speed, r.joints.x(), r.joints.y(),   r.joints.z(),   r.e};
+  const char* p = row;
+  for (double want : expected) {
+    char* end = nullptr;
+    const double got = std::strtod(p, &end);
+    EXPECT_EQ(std::memcmp(&got, &want, sizeof got), 0)
+        << std::string(p, static_cast<std::size_t>(end - p));
+    ASSERT_EQ(*end, ',');
+    p = end + 1;
+  }
+  EXPECT_EQ(std::strtoull(p, nullptr, 10), r.run);
+}
+
+TEST(SetpointWriter, BinaryHeaderLayout) {
+  const std::string h = binary_header();
+  ASSERT_EQ(h.size() % 8, 0u);
+  EXPECT_EQ(h.substr(0, 8), "SFDSETPT");
+  auto le32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i)
+      v |= static_cast<std::uint32_t>(static_cast<unsigned char>(h[at + i])) << (8 * i);
+    return v;
+  };
+  EXPECT_EQ(le32(8), 1u);
+  EXPECT_EQ(le32(12), 11u);
+  EXPECT_EQ(le32(16), h.size());
+  EXPECT_EQ(h.substr(20, 27), std::string("t\0s\0x\0y\0z\0v\0q1\0q2\0q3\0e\0run\0", 27));
+}
+
+TEST(SetpointWriter, FullDiskIsAnError) {
+  FileOutput out("/dev/full");
+  std::string big(1 << 20, 'x');
+  EXPECT_THROW(
+      {
+        out.write(big.data(), big.size());
+        out.close();
+      },
+      OutputError);
+}
+
+TEST(SetpointWriter, MissingDirectoryIsAnError) {
+  EXPECT_THROW(FileOutput("/nonexistent-dir-steadyfeed/x.csv"), OutputError);
+}
+
+}  // namespace
