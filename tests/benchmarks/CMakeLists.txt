@@ -3,6 +3,7 @@ find_package(benchmark REQUIRED)
 # Orocos KDL, the reference planner of issue 8; only this target uses it.
 find_package(orocos_kdl REQUIRED)
 add_executable(steadyfeed_bench
+  bench_cli.cpp
   bench_gcode.cpp
   bench_segments.cpp
   bench_tick.cpp
