@@ -211,8 +211,7 @@ class BasicPath {
       t.p0 = s.p0.template cast<Other>();
       t.p1 = s.p1.template cast<Other>();
       t.p2 = s.p2.template cast<Other>();
-      t.e0 = s.e0.template cast<Other>();
-      t.e2 = s.e2.template cast<Other>();
+      t.local = QuadraticBezier<3, Other>(s.local.control_points().template cast<Other>());
       t.direction = s.direction.template cast<Other>();
       t.weight = static_cast<Other>(s.weight);
       t.corner = s.corner;

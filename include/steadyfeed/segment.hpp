@@ -29,7 +29,8 @@ struct SegmentJet {
 };
 
 // A segment of a path. Plain data plus noexcept evaluation; built by the path builder.
-// Blends are evaluated in coordinates local to their vertex p1, with control points e0, 0, e2:
+// Blends are evaluated in coordinates local to their vertex p1, as the Bezier curve `local` with
+// control points e0 = p0 - p1, 0, e2 = p2 - p1, kept ready so that a tick builds nothing:
 // derivatives then come from exact offsets rather than differences of large coordinates, so
 // the tangent at a joint is the edge direction to rounding of the offset, whatever the
 // coordinates' magnitude. Lines carry their edge's unit direction for the same reason.
@@ -41,8 +42,7 @@ struct Segment {
   Vector p0 = Vector::Zero();             // start point [mm]
   Vector p1 = Vector::Zero();             // blends: the polyline vertex; lines: unused [mm]
   Vector p2 = Vector::Zero();             // end point [mm]
-  Vector e0 = Vector::Zero();             // blends: p0 - p1 [mm]
-  Vector e2 = Vector::Zero();             // blends: p2 - p1 [mm]
+  QuadraticBezier<3, Scalar> local;       // blends: control points p0 - p1, 0, p2 - p1 [mm]
   Vector direction = Vector::Zero();      // lines: unit direction [-]
   Scalar weight = 1;                      // middle weight of a rational blend [-]
   Scalar length = 0;                      // arc length of the whole segment [mm]
@@ -67,8 +67,7 @@ struct Segment {
     Segment s;
     s.kind = kind;
     s.p1 = vertex;
-    s.e0 = e0;
-    s.e2 = e2;
+    s.local = QuadraticBezier<3, Scalar>(e0, Vector::Zero().eval(), e2);
     s.p0 = vertex + e0;
     s.p2 = vertex + e2;
     s.weight = w;
@@ -81,7 +80,7 @@ struct Segment {
       case SegmentKind::line:
         return {(Scalar(1) - u) * p0 + u * p2, length * direction, Vector::Zero()};
       case SegmentKind::parabola: {
-        const auto j = local_parabola().jet(u);
+        const auto j = local.jet(u);
         return {p1 + j.point, j.first, j.second};
       }
       case SegmentKind::rational:
@@ -95,16 +94,16 @@ struct Segment {
   // Position at u [mm].
   Vector point(Scalar u) const noexcept { return jet(u).point; }
 
+  // The blend's start relative to its vertex, p0 - p1 [mm].
+  Vector e0() const noexcept { return local.control_point(0); }
+  // The blend's end relative to its vertex, p2 - p1 [mm].
+  Vector e2() const noexcept { return local.control_point(2); }
   // The parabolic blend relative to its vertex: control points e0, 0, e2.
-  QuadraticBezier<3, Scalar> local_parabola() const noexcept {
-    return QuadraticBezier<3, Scalar>(e0, Vector::Zero().eval(), e2);
-  }
+  const QuadraticBezier<3, Scalar>& local_parabola() const noexcept { return local; }
   // The rational blend relative to its vertex, weights 1, weight, 1.
   RationalQuadratic<3, Scalar> local_rational() const noexcept {
     typename RationalQuadratic<3, Scalar>::ControlPoints p;
-    p.col(0) = e0;
-    p.col(1).setZero();
-    p.col(2) = e2;
+    p = local.control_points();
     return RationalQuadratic<3, Scalar>(p, Eigen::Matrix<Scalar, 3, 1>(1, weight, 1));
   }
   // The parabolic blend in path coordinates (for reporting and tests).
