@@ -199,6 +199,77 @@ void ProgramPlanner::plan_points(const std::vector<ListedPoint>& points) {
                 SourceLocation{settings_.file_name, 0, 0, ""});
 }
 
+namespace {
+
+// One rest-to-rest path of a run and where it lies on the run's polyline.
+struct PlannedPath {
+  Path path;
+  std::size_t offset = 0;  // run vertex of the piece's first point: CornerReport::vertex + offset
+  std::size_t first = 0;   // run vertex where the path starts
+  std::size_t last = 0;    // run vertex where it ends
+  SpeedChoice choice;      // speed choice of the feasibility scan
+};
+
+// Builds the paths of a run's polyline split at the run vertices `stops` (sorted, inner), each
+// piece from rest to rest; returns the diagnostics summed over the pieces. Per-vertex blend
+// overrides keep naming run vertices. Throws as build_paths().
+PathDiagnostics build_pieces(const std::vector<Eigen::Vector3d>& points,
+                             const std::vector<std::size_t>& stops, const PathSettings& settings,
+                             std::vector<PlannedPath>& out) {
+  out.clear();
+  PathDiagnostics total;
+  const std::vector<std::vector<Eigen::Vector3d>> pieces = split_at_vertices(points, stops);
+  std::size_t offset = 0;
+  for (const std::vector<Eigen::Vector3d>& piece : pieces) {
+    PathSettings local = settings;
+    local.overrides.clear();
+    for (const BlendOverride& o : settings.overrides) {
+      if (o.vertex >= offset && o.vertex < offset + piece.size())
+        local.overrides.push_back({o.vertex - offset, o.blend});
+      else if (o.vertex >= points.size())
+        local.overrides.push_back(o);  // let build_paths() report it
+    }
+    PathSet set = build_paths(piece, local);
+    const PathDiagnostics& d = set.diagnostics;
+    total.input_points += d.input_points;
+    total.merged_points += d.merged_points;
+    total.blended += d.blended;
+    total.collinear += d.collinear;
+    total.stops += d.stops;
+    total.capped += d.capped;
+    total.max_deviation = std::max(total.max_deviation, d.max_deviation);
+    total.max_curvature = std::max(total.max_curvature, d.max_curvature);
+    std::size_t first = offset;
+    for (Path& path : set.runs) {
+      PlannedPath planned;
+      planned.offset = offset;
+      planned.first = first;
+      planned.last = offset + piece.size() - 1;
+      if (!path.corners().empty() && path.corners().back().kind == CornerKind::stop)
+        planned.last = offset + path.corners().back().vertex;
+      first = planned.last;
+      planned.path = std::move(path);
+      out.push_back(std::move(planned));
+    }
+    offset += piece.size() - 1;
+  }
+  return total;
+}
+
+}  // namespace
+
+MachineLimits ProgramPlanner::scan_limits() const {
+  MachineLimits limits;
+  if (machine_.kind == Kinematics::delta) {
+    limits.max_joint_velocity = machine_.max_joint_velocity;
+    limits.max_joint_acceleration = machine_.max_joint_acceleration;
+  } else {
+    limits.max_speed = machine_.max_joint_velocity;
+    limits.max_acceleration = machine_.max_joint_acceleration;
+  }
+  return limits;
+}
+
 void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
   const std::size_t n = run.vertices.size();
   std::vector<Eigen::Vector3d> points(n);
@@ -222,15 +293,45 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
     if (i > 0) poly_l[i] = poly_l[i - 1] + (points[i] - points[i - 1]).norm();
   }
 
-  PathSet set;
+  std::vector<PlannedPath> paths;
+  PathDiagnostics diagnostics;
   try {
-    set = build_paths(points, settings_.path);
+    diagnostics = build_pieces(points, {}, settings_.path, paths);
   } catch (const Error& error) {
     if (error.kind() != ErrorKind::input) throw;
     ++totals_.skipped_runs;
     warn(run.vertices.front().line, std::string("skipped a ") + kind_name(run.kind) +
                                         " run that cannot be built: " + error.message());
     return;
+  }
+
+  const double speed =
+      run.kind == RunKind::extrusion ? settings_.motion.speed : settings_.travel_speed;
+  MotionSettings motion = settings_.motion;
+  motion.speed = speed;
+
+  // Corners too slow for any useful constant speed become exact stops: the polyline is split
+  // there and the speed is chosen again on the pieces, which no longer hold those corners.
+  // Splitting leaves the other blends as they were, so this normally takes one rebuild; each
+  // round adds at least one inner vertex, so it ends.
+  std::vector<std::size_t> floor_stops;  // run vertices made exact stops, ascending
+  std::vector<CornerSpeed> slow;         // their own speeds (CornerSpeed::vertex: run vertex)
+  if (settings_.feasibility_scan) {
+    for (;;) {
+      std::vector<std::size_t> found;
+      for (PlannedPath& p : paths) {
+        if (machine_.kind == Kinematics::delta)
+          p.choice = scan_path(machine_.delta, p.path, p.offset, motion, run, slow);
+        else
+          p.choice = scan_path(machine_.cartesian, p.path, p.offset, motion, run, slow);
+        for (std::size_t v : p.choice.stop_vertices) found.push_back(p.offset + v);
+      }
+      if (found.empty()) break;
+      floor_stops.insert(floor_stops.end(), found.begin(), found.end());
+      std::sort(floor_stops.begin(), floor_stops.end());
+      floor_stops.erase(std::unique(floor_stops.begin(), floor_stops.end()), floor_stops.end());
+      diagnostics = build_pieces(points, floor_stops, settings_.path, paths);
+    }
   }
 
   RunStats stats;
@@ -240,32 +341,43 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
   stats.first_line = n > 1 ? run.vertices[1].line : run.vertices.front().line;
   stats.last_line = run.vertices.back().line;
   stats.vertices = n;
-  stats.paths = set.runs.size();
+  stats.paths = paths.size();
   stats.polyline_length = poly_l.back();
-  stats.speed = run.kind == RunKind::extrusion ? settings_.motion.speed : settings_.travel_speed;
-  stats.max_deviation = set.diagnostics.max_deviation;
-  stats.blended = set.diagnostics.blended;
-  stats.capped = set.diagnostics.capped;
-  stats.stops = set.diagnostics.stops;
+  stats.speed = speed;
+  stats.max_deviation = diagnostics.max_deviation;
+  stats.blended = diagnostics.blended;
+  stats.capped = diagnostics.capped;
+  stats.stops = diagnostics.stops + floor_stops.size();
+  stats.slow_corners = floor_stops.size();
   stats.start_time = static_cast<double>(next_tick_) * settings_.motion.servo_period;
 
-  MotionSettings motion = settings_.motion;
-  motion.speed = stats.speed;
+  std::sort(slow.begin(), slow.end(),
+            [](const CornerSpeed& a, const CornerSpeed& b) { return a.vertex < b.vertex; });
+  for (const CornerSpeed& c : slow) {
+    const RunVertex& v = run.vertices[c.vertex];
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "corner at %s allows only %.6g mm/s by itself (bound by %s), below "
+                  "planner.min_corner_speed = %g mm/s; it became an exact stop",
+                  point_text(v.position).c_str(), c.max.speed, to_string(c.max.binding),
+                  settings_.min_corner_speed);
+    warn(v.line, text);
+  }
+
   double s_offset = 0;
-  double start_l = 0;
-  for (const Path& path : set.runs) {
+  for (const PlannedPath& p : paths) {
+    const Path& path = p.path;
     PathMap map;
     map.poly_l = &poly_l;
     map.poly_e = &poly_e;
-    double end_l = poly_l.back();
-    if (!path.corners().empty() && path.corners().back().kind == CornerKind::stop)
-      end_l = poly_l[path.corners().back().vertex];
+    const double start_l = poly_l[p.first];
+    const double end_l = std::max(poly_l[p.last], start_l);
     map.knot_s.push_back(0);
     map.knot_l.push_back(start_l);
     for (const Segment<double>& seg : path.segments()) {
       if (seg.corner < 0) continue;
       const CornerReport& c = path.corners()[static_cast<std::size_t>(seg.corner)];
-      const double l = poly_l[c.vertex];
+      const double l = poly_l[p.offset + c.vertex];
       map.knot_s.push_back(seg.start);
       map.knot_l.push_back(std::max(l - c.delta, map.knot_l.back()));
       map.knot_s.push_back(seg.start + seg.length);
@@ -273,23 +385,24 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
     }
     map.knot_s.push_back(path.length());
     map.knot_l.push_back(std::max(end_l, map.knot_l.back()));
-    map.vertex = 0;
+    // The edge cursor starts on the edge ending at the path's first vertex, so that a path
+    // starting at a stop takes that vertex's E, as one built from the start would.
+    const std::size_t first_edge = p.first > 0 ? p.first - 1 : 0;
+    map.vertex = first_edge;
     MotionSettings path_motion = motion;
-    if (machine_.kind == Kinematics::delta) {
-      path_motion.speed = choose_path_speed(machine_.delta, path, motion, map, run, stats);
-      map.vertex = 0;
-      map.knot = 0;
-      step_path(machine_.delta, path, path_motion, map, run, s_offset, stats);
-    } else {
-      path_motion.speed = choose_path_speed(machine_.cartesian, path, motion, map, run, stats);
-      map.vertex = 0;
-      map.knot = 0;
-      step_path(machine_.cartesian, path, path_motion, map, run, s_offset, stats);
+    if (settings_.feasibility_scan) {
+      const double chosen = apply_choice(p.choice, map, run, stats);
+      if (chosen > 0) path_motion.speed = chosen;
     }
+    map.vertex = first_edge;
+    map.knot = 0;
+    if (machine_.kind == Kinematics::delta)
+      step_path(machine_.delta, path, path_motion, map, run, s_offset, stats);
+    else
+      step_path(machine_.cartesian, path, path_motion, map, run, s_offset, stats);
     stats.speed_used =
         stats.speed_used > 0 ? std::min(stats.speed_used, path_motion.speed) : path_motion.speed;
     s_offset += path.length();
-    start_l = end_l;
   }
   stats.length = s_offset;
   stats.duration = totals_.duration - stats.start_time;
@@ -301,8 +414,8 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
     warn(stats.first_line, std::to_string(stats.capped) + " corner blend(s) of this " +
                                kind_name(run.kind) +
                                " run were made smaller than asked to fit their edges");
-  if (stats.stops > 0)
-    warn(stats.first_line, std::to_string(stats.stops) + " near-reversal(s) in this " +
+  if (diagnostics.stops > 0)
+    warn(stats.first_line, std::to_string(diagnostics.stops) + " near-reversal(s) in this " +
                                kind_name(run.kind) + " run became exact stops");
   if (stats.limit_exceeded_ticks > 0) {
     char text[256];
@@ -319,30 +432,35 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
 }
 
 template <typename K>
-double ProgramPlanner::choose_path_speed(const K& kinematics, const Path& path,
-                                         const MotionSettings& motion, const PathMap& map,
-                                         const Run& run, RunStats& stats) {
-  if (!settings_.feasibility_scan) return motion.speed;
-  MachineLimits limits;
-  if (machine_.kind == Kinematics::delta) {
-    limits.max_joint_velocity = machine_.max_joint_velocity;
-    limits.max_joint_acceleration = machine_.max_joint_acceleration;
-  } else {
-    limits.max_speed = machine_.max_joint_velocity;
-    limits.max_acceleration = machine_.max_joint_acceleration;
-  }
+SpeedChoice ProgramPlanner::scan_path(const K& kinematics, const Path& path, std::size_t offset,
+                                      const MotionSettings& motion, const Run& run,
+                                      std::vector<CornerSpeed>& slow) {
+  const MachineLimits limits = scan_limits();
   ScanSettings scan;
   scan.servo_period = motion.servo_period;
-  SpeedChoice choice;
   try {
-    choice = choose_speed(path, kinematics, limits, motion.speed, motion.acceleration,
-                          settings_.speed_policy, settings_.min_corner_speed, scan);
+    SpeedChoice choice = choose_speed(path, kinematics, limits, motion.speed, motion.acceleration,
+                                      settings_.speed_policy, settings_.min_corner_speed, scan);
+    if (!choice.stop_vertices.empty()) {
+      // Rare: the blends' own speeds, for the warnings.
+      for (CornerSpeed c : corner_speeds(path, kinematics, limits, scan)) {
+        if (!std::binary_search(choice.stop_vertices.begin(), choice.stop_vertices.end(), c.vertex))
+          continue;
+        c.vertex += offset;
+        slow.push_back(c);
+      }
+    }
+    return choice;
   } catch (Error& error) {
     if (error.kind() != ErrorKind::workspace) throw;
     const std::size_t line = run.vertices.back().line;
     throw Error(ErrorKind::workspace, "the smoothed path leaves the workspace: " + error.message(),
                 SourceLocation{settings_.file_name, line, 0, ""});
   }
+}
+
+double ProgramPlanner::apply_choice(const SpeedChoice& choice, const PathMap& map, const Run& run,
+                                    RunStats& stats) {
   const MaxSpeedResult& m = choice.max;
   const std::size_t edge = map.edge_at(map.polyline_at(m.where.s));
   const std::size_t line = run.vertices[std::min(edge + 1, run.vertices.size() - 1)].line;
@@ -355,15 +473,6 @@ double ProgramPlanner::choose_path_speed(const K& kinematics, const Path& path,
   }
   stats.scanned = true;
   stats.lowered = stats.lowered || choice.lowered;
-  stats.slow_corners += choice.stop_vertices.size();
-  for (std::size_t v : choice.stop_vertices) {
-    char text[200];
-    std::snprintf(text, sizeof text,
-                  "corner at %s needs less than planner.min_corner_speed = %g mm/s; it is "
-                  "stepped at the run's speed (exact stops are not inserted)",
-                  point_text(run.vertices[v].position).c_str(), settings_.min_corner_speed);
-    warn(run.vertices[v].line, text);
-  }
   if (!choice.feasible) {
     stats.feasible = false;
     const char* joint = m.joint < 0                          ? "tool"
@@ -379,7 +488,7 @@ double ProgramPlanner::choose_path_speed(const K& kinematics, const Path& path,
       throw Error(ErrorKind::infeasible, text, SourceLocation{settings_.file_name, line, 0, ""});
     warn(line, text);
   }
-  return choice.speed > 0 ? choice.speed : motion.speed;
+  return choice.speed;
 }
 
 template <typename K>

@@ -1,10 +1,12 @@
 // ProgramPlanner and the setpoint writers, checked against independent computations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -194,6 +196,139 @@ TEST(Program, StrictInfeasibleThrows) {
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::infeasible);
   }
+}
+
+// Largest curvature of the parabolic blend of size delta at vertex v between unit directions
+// d_in and d_out, by dense sampling of the quadratic Bezier (V - delta d_in, V, V + delta d_out).
+double parabola_peak_curvature(const Eigen::Vector3d& v, const Eigen::Vector3d& d_in,
+                               const Eigen::Vector3d& d_out, double delta) {
+  const Eigen::Vector3d p0 = v - delta * d_in, p1 = v, p2 = v + delta * d_out;
+  const Eigen::Vector3d second = 2 * (p0 - 2 * p1 + p2);
+  double peak = 0;
+  for (int k = 0; k <= 20000; ++k) {
+    const double u = k / 20000.0;
+    const Eigen::Vector3d first = 2 * (1 - u) * (p1 - p0) + 2 * u * (p2 - p1);
+    peak = std::max(peak, first.cross(second).norm() / std::pow(first.norm(), 3));
+  }
+  return peak;
+}
+
+// A Cartesian machine with a low tool acceleration limit and a polyline with a 90 degree corner
+// (vertex 1), a 170 degree corner (vertex 2) and an 80 degree corner (vertex 3).
+struct SharpCornerCase {
+  static constexpr double max_acceleration = 50;  // [mm/s^2]
+  std::vector<Eigen::Vector3d> pts;
+  Machine machine;
+  ProgramSettings settings;
+  SharpCornerCase() {
+    const double turn = 170 * M_PI / 180;
+    const Eigen::Vector3d p2(30, 20, 0);
+    const Eigen::Vector3d d_out(-std::sin(turn), std::cos(turn), 0);  // (0, 1) turned by 170 deg
+    const Eigen::Vector3d p3 = p2 + 20 * d_out;
+    pts = {{0, 0, 0}, {30, 0, 0}, p2, p3, p3 + Eigen::Vector3d(-20, 0, 0)};
+    Config config = default_config();
+    config.machine.kinematics = Kinematics::cartesian;
+    config.machine.max_acceleration = max_acceleration;
+    config.machine.max_speed = 300;
+    machine = make_machine(config.machine);
+    settings = settings_for(20);
+    settings.motion.acceleration = 20;  // ramps below the tool limit
+    settings.speed_policy = SpeedPolicy::max_feasible;
+  }
+  // Own max constant speed of the blend at vertex j: v^2 kappa_peak = max_acceleration.
+  double corner_speed(std::size_t j) const {
+    const Eigen::Vector3d d_in = (pts[j] - pts[j - 1]).normalized();
+    const Eigen::Vector3d d_out = (pts[j + 1] - pts[j]).normalized();
+    return std::sqrt(max_acceleration / parabola_peak_curvature(pts[j], d_in, d_out, 1.0));
+  }
+};
+
+double closest_distance(const std::vector<TickRecord>& ticks, const Eigen::Vector3d& p) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const TickRecord& r : ticks) d = std::min(d, (r.position - p).norm());
+  return d;
+}
+
+TEST(Program, CornerTooSlowForAnyUsefulSpeedBecomesAnExactStop) {
+  const SharpCornerCase c;
+  const double slow = c.corner_speed(2);
+  ASSERT_LT(slow, c.settings.min_corner_speed);  // the 170 degree corner is below the floor
+  ASSERT_GT(c.corner_speed(1), 5.0);             // the others are not
+  ASSERT_GT(c.corner_speed(3), 5.0);
+  Collect sink;
+  ProgramPlanner planner(c.settings, c.machine, sink);
+  const double per_mm = 0.04;
+  const steadyfeed::Run run = make_run(RunKind::extrusion, c.pts, 1.0, per_mm, 20);
+  planner.on_run(steadyfeed::Run(run));
+  ASSERT_EQ(sink.runs.size(), 1u);
+  const RunStats& stats = sink.runs[0];
+  check_stream(sink.ticks, 1e-3, 20);
+  EXPECT_EQ(stats.slow_corners, 1u);
+  EXPECT_EQ(stats.stops, 1u);
+  EXPECT_EQ(stats.paths, 2u);
+  EXPECT_EQ(stats.blended, 2u);
+  EXPECT_EQ(stats.limit_exceeded_ticks, 0u);
+  EXPECT_TRUE(stats.feasible);
+
+  // A tick at rest exactly on the vertex, inside the stream, with the vertex's E.
+  std::size_t at_rest = 0;
+  for (std::size_t k = 1; k + 1 < sink.ticks.size(); ++k) {
+    const TickRecord& r = sink.ticks[k];
+    if (r.speed == 0 && (r.position - c.pts[2]).norm() <= 1e-9) {
+      ++at_rest;
+      EXPECT_NEAR(r.e, run.vertices[2].e, 1e-12);
+    }
+  }
+  EXPECT_GE(at_rest, 1u);
+  EXPECT_LE(closest_distance(sink.ticks, c.pts[2]), 1e-9);  // no deviation at the stop
+  EXPECT_GT(closest_distance(sink.ticks, c.pts[1]), 0.1);   // the other corners stay blended
+  EXPECT_GT(closest_distance(sink.ticks, c.pts[3]), 0.1);
+
+  // The run's speed is no longer held down by the slow corner; the 90 and 80 degree corners
+  // bound it now.
+  EXPECT_GT(stats.speed_used, 5 * slow);
+  EXPECT_GT(stats.speed_used, c.settings.min_corner_speed);
+  EXPECT_LE(stats.speed_used, std::min(c.corner_speed(1), c.corner_speed(3)) * (1 + 1e-6));
+  EXPECT_GT(stats.peak_speed, 5 * slow);
+
+  // e follows polyline arc length across the split and ends on the last vertex's E; s counts on.
+  EXPECT_DOUBLE_EQ(sink.ticks.front().e, 1.0);
+  EXPECT_NEAR(sink.ticks.back().e, run.vertices.back().e, 1e-12);
+  for (std::size_t k = 1; k < sink.ticks.size(); ++k) {
+    EXPECT_GE(sink.ticks[k].e, sink.ticks[k - 1].e) << k;
+    EXPECT_GE(sink.ticks[k].s, sink.ticks[k - 1].s) << k;
+  }
+
+  // The stop is reported with its G-code line and position.
+  bool reported = false;
+  for (const ProgramWarning& w : sink.warnings) {
+    if (w.line == run.vertices[2].line && w.message.find("exact stop") != std::string::npos &&
+        w.message.find("(30, 20, 0)") != std::string::npos)
+      reported = true;
+  }
+  EXPECT_TRUE(reported);
+}
+
+TEST(Program, CornerFloorOfZeroInsertsNoStop) {
+  SharpCornerCase c;
+  c.settings.min_corner_speed = 0;
+  const double slow = c.corner_speed(2);
+  Collect sink;
+  ProgramPlanner planner(c.settings, c.machine, sink);
+  planner.on_run(make_run(RunKind::extrusion, c.pts, 0.0, 0.04, 20));
+  ASSERT_EQ(sink.runs.size(), 1u);
+  const RunStats& stats = sink.runs[0];
+  check_stream(sink.ticks, 1e-3, 20);
+  EXPECT_EQ(stats.slow_corners, 0u);
+  EXPECT_EQ(stats.stops, 0u);
+  EXPECT_EQ(stats.paths, 1u);
+  EXPECT_EQ(stats.blended, 3u);
+  // The sharp corner is blended: the path passes it at the blend's deviation, never at rest.
+  const double theta = 170 * M_PI / 180;
+  EXPECT_NEAR(closest_distance(sink.ticks, c.pts[2]), std::sin(theta / 2) / 2, 1e-3);
+  for (std::size_t k = 1; k + 1 < sink.ticks.size(); ++k) EXPECT_GT(sink.ticks[k].speed, 0.0) << k;
+  // The whole run is held down to the slow corner's speed.
+  EXPECT_LE(stats.speed_used, slow * (1 + 1e-6));
 }
 
 TEST(SetpointWriter, CsvRowsReadBackExactly) {

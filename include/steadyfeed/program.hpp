@@ -19,6 +19,11 @@
 // - Every extrusion and travel run ramps up from rest and down to rest (trapezoid at
 //   planner.acceleration); extrusion cruises at planner.speed, travel at planner.travel_speed.
 //   A run split by near-reversals is several paths, each from rest to rest; s keeps counting.
+// - A blend whose own max constant speed (feasibility.hpp, corner_speeds) is below
+//   min_corner_speed is not blended: the run is split there too, so the tool ramps down to rest
+//   exactly on that vertex and up again, and the speed of each piece is chosen without it. Each
+//   such stop is warned about with its line and position and counted in RunStats::stops and
+//   RunStats::slow_corners.
 // - The first record of every path repeats the rest position of the previous record one servo
 //   period later (a one-tick dwell), so time advances by exactly one period per record.
 // - Retraction and unretraction runs (E only) keep the tool still and move e along a trapezoid
@@ -82,7 +87,9 @@ struct ProgramSettings {
   double gap_distance = 1e-6;
   // Cruise speed choice per path: fixed (reported when infeasible) or max_feasible.
   SpeedPolicy speed_policy = SpeedPolicy::fixed;
-  // Blends whose own feasible speed is below this are reported as exact-stop candidates [mm/s].
+  // Blends whose own max constant speed is below this become exact stops: the run is split
+  // there, the tool comes to rest exactly on the vertex, and the pieces' speeds are chosen
+  // without that corner. Needs feasibility_scan; 0 disables [mm/s].
   double min_corner_speed = 1.0;
   // Run the joint-limit scan of feasibility.hpp before stepping each path.
   bool feasibility_scan = true;
@@ -122,7 +129,7 @@ struct RunStats {
   std::size_t first_line = 0;      // source line of the first move (1-based, 0 unknown)
   std::size_t last_line = 0;       // source line of the last move
   std::size_t vertices = 0;        // polyline vertices [count]
-  std::size_t paths = 0;           // rest-to-rest paths (split at near-reversals) [count]
+  std::size_t paths = 0;           // rest-to-rest paths (split at exact stops) [count]
   double polyline_length = 0;      // XYZ polyline length [mm]
   double length = 0;               // smoothed path length (|delta e| for E-only runs) [mm]
   double speed = 0;                // cruise speed asked for [mm/s]
@@ -136,7 +143,7 @@ struct RunStats {
   double max_deviation = 0;        // largest corner deviation from its vertex [mm]
   std::size_t blended = 0;         // corners blended [count]
   std::size_t capped = 0;          // blends shrunk by the edge cap [count]
-  std::size_t stops = 0;           // near-reversals made exact stops [count]
+  std::size_t stops = 0;           // exact stops: near-reversals and slow corners [count]
   Eigen::Vector3d peak_joint_velocity = Eigen::Vector3d::Zero();      // max |qd_i| [mm/s]
   Eigen::Vector3d peak_joint_acceleration = Eigen::Vector3d::Zero();  // max |qdd_i| [mm/s^2]
   double peak_velocity_time = 0;           // time of the largest |qd| [s]
@@ -151,7 +158,7 @@ struct RunStats {
   Eigen::Vector3d binding_position = Eigen::Vector3d::Zero();  // where it binds [mm]
   bool feasible = true;          // every path's speed keeps the scanned limits [-]
   bool lowered = false;          // max_feasible lowered the speed of a path [-]
-  std::size_t slow_corners = 0;  // blends below planner.min_corner_speed [count]
+  std::size_t slow_corners = 0;  // blends below min_corner_speed, made exact stops [count]
 };
 
 // Program totals.
@@ -202,9 +209,16 @@ class ProgramPlanner final : public RunSink {
   void warn(std::size_t line, std::string message);
   void plan_motion(const Run& run, bool inserted);
   void plan_extruder(const Run& run);
+  MachineLimits scan_limits() const;
+  // choose_speed() for one path; appends the own speeds of its slow corners to `slow` (vertex
+  // shifted by `offset` to a run vertex).
   template <typename K>
-  double choose_path_speed(const K& kinematics, const Path& path, const MotionSettings& motion,
-                           const PathMap& map, const Run& run, RunStats& stats);
+  SpeedChoice scan_path(const K& kinematics, const Path& path, std::size_t offset,
+                        const MotionSettings& motion, const Run& run,
+                        std::vector<CornerSpeed>& slow);
+  // Records a path's speed choice in the stats, reports an infeasible speed; returns the speed.
+  double apply_choice(const SpeedChoice& choice, const PathMap& map, const Run& run,
+                      RunStats& stats);
   template <typename K>
   void step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
                  const PathMap& map, const Run& run, double s_offset, RunStats& stats);
