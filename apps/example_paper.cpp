@@ -46,7 +46,8 @@ double ripple(const Path& path, const MotionSettings& m, StepperMode mode) {
 int main() {
   PathSettings settings;
   settings.blend = {BlendShape::parabola, BlendSizing::delta, 1.0, 1.0};
-  const Path four = build_paths({{0, 0, 0}, {30, 0, 0}, {30, 20, 0}, {60, 20, 0}}, settings).runs[0];
+  const Path four =
+      build_paths({{0, 0, 0}, {30, 0, 0}, {30, 20, 0}, {60, 20, 0}}, settings).runs[0];
   print_corners("four-point path, delta 1 mm", four);
 
   std::vector<Eigen::Vector3d> circle;
@@ -69,7 +70,8 @@ int main() {
   for (double v : {5.0, 10.0, 20.0}) {
     const MotionSettings m{v, 100.0, 1e-3};
     std::printf("  %8.0f %12.2f %12.5f %12.2e\n", v, paper[i++],
-                100 * ripple(four, m, StepperMode::taylor), 100 * ripple(four, m, StepperMode::exact));
+                100 * ripple(four, m, StepperMode::taylor),
+                100 * ripple(four, m, StepperMode::exact));
   }
   return 0;
 }

@@ -27,7 +27,8 @@ std::vector<ListedPoint> read_point_list(std::istream& in, const std::string& fi
       while (end < text.size() && !is_separator(text[end])) ++end;
       const std::string word = text.substr(i, end - i);
       SourceLocation where{file_name, line_no, i + 1, word};
-      if (count == 3) throw Error(ErrorKind::input, "more than three numbers on a point line", where);
+      if (count == 3)
+        throw Error(ErrorKind::input, "more than three numbers on a point line", where);
       // from_chars rejects a leading '+', which hand-written lists use; skip it.
       const char* first = word.data() + (word.size() > 1 && word[0] == '+' ? 1 : 0);
       const char* last = word.data() + word.size();

@@ -12,7 +12,9 @@ namespace {
 std::atomic<long> allocation_counter{0};
 }  // namespace
 
-long steadyfeed::test::allocation_count() noexcept { return allocation_counter.load(); }
+long steadyfeed::test::allocation_count() noexcept {
+  return allocation_counter.load();
+}
 
 // Out of line so that optimised builds do not inline free() next to operator new, which GCC's
 // -Wmismatched-new-delete would flag although the pair matches.
@@ -52,4 +54,3 @@ long steadyfeed::test::allocation_count() noexcept { return allocation_counter.l
 [[gnu::noinline]] void operator delete[](void* p, const std::nothrow_t&) noexcept {
   std::free(p);
 }
-

@@ -15,8 +15,8 @@ int main() {
   const QuadraticBezier<3> b(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0),
                              Eigen::Vector3d(1, 1, 0));
   const RationalQuadratic<3> r(b.control_points(), Eigen::Vector3d(1, 0.5, 1));
-  const double s = total_length(b) + total_length(r) + b.jet(0.3).second.norm() +
-                   r.jet(0.3).second.norm();
+  const double s =
+      total_length(b) + total_length(r) + b.jet(0.3).second.norm() + r.jet(0.3).second.norm();
 
   // A corner by hand: line, parabola blend, line.
   Path path;

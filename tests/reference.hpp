@@ -58,9 +58,8 @@ inline long double norm(const RefPoint& v) {
 }
 
 // Adaptive Simpson integration to an absolute tolerance, in long double.
-inline long double adaptive_simpson(const std::function<long double(long double)>& f,
-                                    long double a, long double b, long double tol,
-                                    int depth = 50) {
+inline long double adaptive_simpson(const std::function<long double(long double)>& f, long double a,
+                                    long double b, long double tol, int depth = 50) {
   struct Step {
     static long double run(const std::function<long double(long double)>& f, long double a,
                            long double b, long double fa, long double fm, long double fb,
@@ -116,7 +115,8 @@ inline long double rational_speed(const RefPolygon& p, const std::vector<long do
     const long double b = bernstein(n, i, u) * w[i];
     // d/du of B_{i,n} = n (B_{i-1,n-1} - B_{i,n-1}).
     const long double db =
-        n * ((i > 0 ? bernstein(n - 1, i - 1, u) : 0) - (i < n ? bernstein(n - 1, i, u) : 0)) * w[i];
+        n * ((i > 0 ? bernstein(n - 1, i - 1, u) : 0) - (i < n ? bernstein(n - 1, i, u) : 0)) *
+        w[i];
     den += b;
     dden += db;
     for (std::size_t k = 0; k < dim; ++k) {

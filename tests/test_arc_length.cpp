@@ -91,8 +91,7 @@ TEST(ArcLength, RationalAgainstReference) {
     const auto poly = ref::to_ref(p);
     const std::vector<long double> wl{1, w, 1};
     for (double u : {0.3, 1.0}) {
-      EXPECT_LT(rel_error(arc_length(c, u), ref::rational_length(poly, wl, u)), 1e-12)
-          << "w=" << w;
+      EXPECT_LT(rel_error(arc_length(c, u), ref::rational_length(poly, wl, u)), 1e-12) << "w=" << w;
     }
   }
 }

@@ -22,11 +22,11 @@ struct Case {
 template <typename C>
 class BezierTyped : public ::testing::Test {};
 
-using Cases = ::testing::Types<Case<1, 2, double>, Case<2, 2, double>, Case<3, 2, double>,
-                               Case<4, 2, double>, Case<5, 2, double>, Case<1, 3, double>,
-                               Case<2, 3, double>, Case<3, 3, double>, Case<4, 3, double>,
-                               Case<5, 3, double>, Case<1, 3, float>, Case<2, 3, float>,
-                               Case<3, 2, float>, Case<5, 3, float>>;
+using Cases =
+    ::testing::Types<Case<1, 2, double>, Case<2, 2, double>, Case<3, 2, double>, Case<4, 2, double>,
+                     Case<5, 2, double>, Case<1, 3, double>, Case<2, 3, double>, Case<3, 3, double>,
+                     Case<4, 3, double>, Case<5, 3, double>, Case<1, 3, float>, Case<2, 3, float>,
+                     Case<3, 2, float>, Case<5, 3, float>>;
 TYPED_TEST_SUITE(BezierTyped, Cases);
 
 template <typename Curve>
@@ -34,7 +34,8 @@ Curve random_curve(std::mt19937& rng) {
   std::uniform_real_distribution<double> coord(-50.0, 50.0);
   typename Curve::ControlPoints p;
   for (int j = 0; j < p.cols(); ++j)
-    for (int i = 0; i < p.rows(); ++i) p(i, j) = static_cast<typename Curve::scalar_type>(coord(rng));
+    for (int i = 0; i < p.rows(); ++i)
+      p(i, j) = static_cast<typename Curve::scalar_type>(coord(rng));
   return Curve(p);
 }
 

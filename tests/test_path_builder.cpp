@@ -24,7 +24,10 @@ double sampled_distance(const Segment<double>& seg, const Vector3d& v) {
   double lo = std::max(0, best - 1) / double(n), hi = std::min(n, best + 1) / double(n);
   for (int it = 0; it < 60; ++it) {
     const double a = lo + (hi - lo) / 3, b = hi - (hi - lo) / 3;
-    if ((seg.point(a) - v).norm() < (seg.point(b) - v).norm()) hi = b; else lo = a;
+    if ((seg.point(a) - v).norm() < (seg.point(b) - v).norm())
+      hi = b;
+    else
+      lo = a;
   }
   return std::min(best_d, (seg.point((lo + hi) / 2) - v).norm());
 }
@@ -119,8 +122,8 @@ TEST(PathBuilder, PaperFourPointExample) {
     EXPECT_NEAR(c.peak_curvature, std::sqrt(2.0), 1e-12);
   }
   // Length: 29 + 18 + 29 = 76 mm of lines plus two blends, each measured by independent quadrature.
-  const long double blend = test::bezier_length(
-      test::to_ref(path.segment(1).as_parabola().control_points()), 1.0L);
+  const long double blend =
+      test::bezier_length(test::to_ref(path.segment(1).as_parabola().control_points()), 1.0L);
   EXPECT_NEAR(path.length(), static_cast<double>(76.0L + 2 * blend), 1e-12);
 }
 
@@ -155,13 +158,14 @@ TEST(PathBuilder, CapIsTheExactRule) {
 
 TEST(PathBuilder, ToleranceSizingUsesExactRelation) {
   const double theta = M_PI / 3, eps = 0.01;
-  const std::vector<Vector3d> pts{{-10, 0, 0}, {0, 0, 0}, {10 * std::cos(theta), 10 * std::sin(theta), 0}};
+  const std::vector<Vector3d> pts{
+      {-10, 0, 0}, {0, 0, 0}, {10 * std::cos(theta), 10 * std::sin(theta), 0}};
   for (BlendShape shape : {BlendShape::parabola, BlendShape::circular}) {
     PathSettings settings;
     settings.blend = {shape, BlendSizing::tolerance, eps, 1.0};
     const CornerReport c = build_paths(pts, settings).runs[0].corners()[0];
-    const double want = shape == BlendShape::parabola ? 2 * eps / std::sin(theta / 2)
-                                                      : eps / std::tan(theta / 4);
+    const double want =
+        shape == BlendShape::parabola ? 2 * eps / std::sin(theta / 2) : eps / std::tan(theta / 4);
     EXPECT_NEAR(c.delta, want, 1e-14);
     EXPECT_NEAR(c.deviation, eps, 1e-15);
   }
@@ -201,7 +205,8 @@ TEST(PathBuilder, CollinearVertexGetsNoBlend) {
 
 TEST(PathBuilder, NearReversalSplitsIntoRunsWithExactStop) {
   const double a = 177 * M_PI / 180;
-  const std::vector<Vector3d> pts{{0, 0, 0}, {10, 0, 0}, {10 + 10 * std::cos(a), 10 * std::sin(a), 0}};
+  const std::vector<Vector3d> pts{
+      {0, 0, 0}, {10, 0, 0}, {10 + 10 * std::cos(a), 10 * std::sin(a), 0}};
   PathSettings settings;
   const PathSet set = build_paths(pts, settings);
   ASSERT_EQ(set.runs.size(), 2u);

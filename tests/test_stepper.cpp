@@ -69,7 +69,8 @@ TEST(Stepper, EndsAtTheLastPointAtRest) {
       EXPECT_EQ(sps.front().position, c.points.front());
       EXPECT_EQ(sps.front().speed, 0.0);
       // Time advances by exactly one period per setpoint.
-      for (std::size_t k = 0; k < sps.size(); ++k) ASSERT_EQ(sps[k].tick, static_cast<std::int64_t>(k));
+      for (std::size_t k = 0; k < sps.size(); ++k)
+        ASSERT_EQ(sps[k].tick, static_cast<std::int64_t>(k));
     }
   }
 }
@@ -83,7 +84,8 @@ TEST(Stepper, RampsKeepTangentialAccelerationWithinLimit) {
     for (const auto& sp : sps) ASSERT_LE(std::fabs(sp.tangential_acceleration), 100.0 * (1 + 1e-9));
     // Measured: second differences of the independently measured distance.
     std::vector<long double> s{0};
-    for (std::size_t k = 1; k < sps.size(); ++k) s.push_back(s.back() + fx::travelled(path, sps[k - 1], sps[k]));
+    for (std::size_t k = 1; k < sps.size(); ++k)
+      s.push_back(s.back() + fx::travelled(path, sps[k - 1], sps[k]));
     for (std::size_t k = 1; k + 1 < s.size(); ++k) {
       const long double acc = (s[k + 1] - 2 * s[k] + s[k - 1]) / (1e-6L);
       ASSERT_LE(std::fabs(static_cast<double>(acc)), 100.0 * (1 + 1e-6)) << "tick " << k;
@@ -145,7 +147,8 @@ TEST(Stepper, HandOversAreContinuous) {
     for (std::size_t k = 0; k + 1 < sps.size(); ++k) {
       if (sps[k].segment == sps[k + 1].segment) continue;
       ++handovers;
-      if (sps[k].t < probe.profile().cruise_begin() || sps[k + 1].t > probe.profile().cruise_end()) continue;
+      if (sps[k].t < probe.profile().cruise_begin() || sps[k + 1].t > probe.profile().cruise_end())
+        continue;
       const double ds = static_cast<double>(fx::travelled(path, sps[k], sps[k + 1]));
       EXPECT_NEAR(ds / 0.02, 1.0, mode == StepperMode::exact ? 1e-9 : 3e-3) << k;
     }
@@ -184,10 +187,10 @@ TEST(Stepper, OutputsMatchFiniteDifferencesOfPositions) {
 
 TEST(Stepper, RejectsBadSettings) {
   const Path path = fx::parabola_path(fx::four_points(), 1.0);
-  for (MotionSettings m : {MotionSettings{0, 100, 1e-3}, MotionSettings{-1, 100, 1e-3},
-                           MotionSettings{10, 0, 1e-3}, MotionSettings{10, -5, 1e-3},
-                           MotionSettings{10, 100, 0}, MotionSettings{10, 100, -1e-3},
-                           MotionSettings{std::nan(""), 100, 1e-3}}) {
+  for (MotionSettings m :
+       {MotionSettings{0, 100, 1e-3}, MotionSettings{-1, 100, 1e-3}, MotionSettings{10, 0, 1e-3},
+        MotionSettings{10, -5, 1e-3}, MotionSettings{10, 100, 0}, MotionSettings{10, 100, -1e-3},
+        MotionSettings{std::nan(""), 100, 1e-3}}) {
     EXPECT_THROW(Stepper(path, m, StepperMode::exact), Error);
   }
   EXPECT_THROW(Stepper(Path(), MotionSettings{}, StepperMode::exact), Error);

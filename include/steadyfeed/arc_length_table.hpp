@@ -4,9 +4,9 @@
 // `Capacity` panels that each meet the 16-point rule's accuracy; afterwards s(u) costs one
 // binary search and one 16-point rule, whatever the curve.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
-#include <algorithm>
 #include <cstddef>
 #include <limits>
 
@@ -90,7 +90,10 @@ class ArcLengthTable {
     int lo = 0, hi = count_;  // start_[lo] <= u < start_[hi]
     while (hi - lo > 1) {
       const int mid = (lo + hi) / 2;
-      if (start_[mid] <= u) lo = mid; else hi = mid;
+      if (start_[mid] <= u)
+        lo = mid;
+      else
+        hi = mid;
     }
     return lo;
   }

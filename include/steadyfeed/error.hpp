@@ -18,10 +18,10 @@ enum class ErrorKind {
 
 // Where in an input file a problem was found. Zero means "unknown".
 struct SourceLocation {
-  std::string file;         // file name as given by the user, may be empty
-  std::size_t line = 0;     // 1-based line number
-  std::size_t column = 0;   // 1-based column
-  std::string text;         // the offending text, may be empty
+  std::string file;        // file name as given by the user, may be empty
+  std::size_t line = 0;    // 1-based line number
+  std::size_t column = 0;  // 1-based column
+  std::string text;        // the offending text, may be empty
 };
 
 // The exception every planning-time function throws. what() is a complete message of the form

@@ -14,8 +14,7 @@ struct GaussLegendre;
 // 4-point rule: exact for polynomials of degree 7.
 template <>
 struct GaussLegendre<4> {
-  static constexpr std::array<double, 2> nodes = {0.861136311594052575224,
-                                                  0.339981043584856264803};
+  static constexpr std::array<double, 2> nodes = {0.861136311594052575224, 0.339981043584856264803};
   static constexpr std::array<double, 2> weights = {0.347854845137453857373,
                                                     0.652145154862546142627};
 };
@@ -23,9 +22,8 @@ struct GaussLegendre<4> {
 // 8-point rule: exact for polynomials of degree 15.
 template <>
 struct GaussLegendre<8> {
-  static constexpr std::array<double, 4> nodes = {
-      0.960289856497536231684, 0.796666477413626739592, 0.525532409916328985818,
-      0.183434642495649804939};
+  static constexpr std::array<double, 4> nodes = {0.960289856497536231684, 0.796666477413626739592,
+                                                  0.525532409916328985818, 0.183434642495649804939};
   static constexpr std::array<double, 4> weights = {
       0.101228536290376259153, 0.222381034453374470544, 0.313706645877887287338,
       0.362683783378361982965};

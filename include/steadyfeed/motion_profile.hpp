@@ -122,15 +122,15 @@ class TrapezoidProfile {
     return at(static_cast<Scalar>(k) * period_);
   }
 
-  Scalar length() const noexcept { return length_; }              // run length [mm]
-  Scalar duration() const noexcept { return total_; }             // total time, k Ts [s]
-  std::int64_t ticks() const noexcept { return ticks_; }          // periods from start to end
-  Scalar period() const noexcept { return period_; }              // servo period [s]
-  Scalar peak_speed() const noexcept { return v_peak_; }          // cruise or peak speed [mm/s]
-  Scalar cruise_begin() const noexcept { return t1_; }            // end of acceleration [s]
-  Scalar cruise_end() const noexcept { return t2_; }              // start of deceleration [s]
-  Scalar acceleration() const noexcept { return a1_; }            // ramp-up acceleration [mm/s^2]
-  Scalar deceleration() const noexcept { return a2_; }            // ramp-down, magnitude [mm/s^2]
+  Scalar length() const noexcept { return length_; }                // run length [mm]
+  Scalar duration() const noexcept { return total_; }               // total time, k Ts [s]
+  std::int64_t ticks() const noexcept { return ticks_; }            // periods from start to end
+  Scalar period() const noexcept { return period_; }                // servo period [s]
+  Scalar peak_speed() const noexcept { return v_peak_; }            // cruise or peak speed [mm/s]
+  Scalar cruise_begin() const noexcept { return t1_; }              // end of acceleration [s]
+  Scalar cruise_end() const noexcept { return t2_; }                // start of deceleration [s]
+  Scalar acceleration() const noexcept { return a1_; }              // ramp-up acceleration [mm/s^2]
+  Scalar deceleration() const noexcept { return a2_; }              // ramp-down, magnitude [mm/s^2]
   bool reaches_cruise() const noexcept { return reaches_cruise_; }  // cruise at the asked speed
 
  private:

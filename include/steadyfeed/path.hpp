@@ -24,15 +24,15 @@ enum class CornerKind : std::uint8_t {
 
 // Diagnostics of one inner polyline vertex.
 struct CornerReport {
-  std::size_t vertex = 0;          // index of the vertex in the caller's point list
+  std::size_t vertex = 0;                 // index of the vertex in the caller's point list
   CornerKind kind = CornerKind::blended;  // what was done
-  double turning_angle = 0;        // angle between incoming and outgoing edge [rad]
-  double delta_requested = 0;      // blend size asked for (from delta or tolerance) [mm]
-  double delta = 0;                // blend size used: min(requested, |edge_in|/2, |edge_out|/2) [mm]
-  bool capped = false;             // true when an edge cap made delta smaller than requested
-  double deviation = 0;            // distance from the vertex to the path [mm]
-  double peak_curvature = 0;       // largest curvature on the blend [1/mm]
-  double weight = 1;               // middle weight of the blend [-] (1 for parabolas)
+  double turning_angle = 0;               // angle between incoming and outgoing edge [rad]
+  double delta_requested = 0;             // blend size asked for (from delta or tolerance) [mm]
+  double delta = 0;           // blend size used: min(requested, |edge_in|/2, |edge_out|/2) [mm]
+  bool capped = false;        // true when an edge cap made delta smaller than requested
+  double deviation = 0;       // distance from the vertex to the path [mm]
+  double peak_curvature = 0;  // largest curvature on the blend [1/mm]
+  double weight = 1;          // middle weight of the blend [-] (1 for parabolas)
 };
 
 // Segments of one run, stored contiguously; built by build_paths() or by appending segments.
@@ -152,7 +152,10 @@ class BasicPath {
     Scalar u = std::clamp(guess, Scalar(0), Scalar(1));
     for (int step = 0; step < max_newton_steps; ++step) {
       const Scalar f = arc_length(i, u) - s_local;
-      if (f > Scalar(0)) hi = u; else lo = u;
+      if (f > Scalar(0))
+        hi = u;
+      else
+        lo = u;
       if (std::fabs(f) <= tolerance) break;
       const auto jet = seg.jet(u);
       const Scalar d1 = jet.first.norm();
@@ -183,7 +186,10 @@ class BasicPath {
     std::size_t lo = i, hi = n - 1;  // answer in [lo, hi]
     while (lo < hi) {
       const std::size_t mid = lo + (hi - lo + 1) / 2;
-      if (segments_[mid].start <= s) lo = mid; else hi = mid - 1;
+      if (segments_[mid].start <= s)
+        lo = mid;
+      else
+        hi = mid - 1;
     }
     return lo;
   }

@@ -46,23 +46,23 @@ struct BlendOverride {
 
 // Everything build_paths() needs besides the points.
 struct PathSettings {
-  BlendSettings blend;                     // global blend settings
-  std::vector<BlendOverride> overrides;    // per-vertex settings
-  double merge_distance = 1e-9;            // consecutive points closer than this are merged [mm]
-  double collinear_angle_deg = 1e-7;       // turning angles below this get no blend [deg]
-  double reversal_angle_deg = 175.0;       // turning angles above this split the path [deg]
+  BlendSettings blend;                   // global blend settings
+  std::vector<BlendOverride> overrides;  // per-vertex settings
+  double merge_distance = 1e-9;          // consecutive points closer than this are merged [mm]
+  double collinear_angle_deg = 1e-7;     // turning angles below this get no blend [deg]
+  double reversal_angle_deg = 175.0;     // turning angles above this split the path [deg]
 };
 
 // What build_paths() did besides the segments.
 struct PathDiagnostics {
-  std::size_t input_points = 0;     // points given
-  std::size_t merged_points = 0;    // points dropped as duplicates of their predecessor
-  std::size_t blended = 0;          // vertices replaced by a blend
-  std::size_t collinear = 0;        // vertices left sharp because they are (nearly) straight
-  std::size_t stops = 0;            // near-reversals turned into exact stops
-  std::size_t capped = 0;           // blends made smaller by the edge cap
-  double max_deviation = 0;         // largest vertex-to-path distance over all blends [mm]
-  double max_curvature = 0;         // largest blend curvature [1/mm]
+  std::size_t input_points = 0;   // points given
+  std::size_t merged_points = 0;  // points dropped as duplicates of their predecessor
+  std::size_t blended = 0;        // vertices replaced by a blend
+  std::size_t collinear = 0;      // vertices left sharp because they are (nearly) straight
+  std::size_t stops = 0;          // near-reversals turned into exact stops
+  std::size_t capped = 0;         // blends made smaller by the edge cap
+  double max_deviation = 0;       // largest vertex-to-path distance over all blends [mm]
+  double max_curvature = 0;       // largest blend curvature [1/mm]
 };
 
 // The runs of a polyline (split at near-reversals) and what was done to build them.
@@ -82,18 +82,20 @@ inline double blend_deviation(double delta, double theta, double w) {
 // Middle weight of a blend shape at turning angle theta.
 inline double blend_weight(const BlendSettings& b, double theta) {
   switch (b.shape) {
-    case BlendShape::parabola: return 1.0;
-    case BlendShape::circular: return std::cos(theta / 2);
+    case BlendShape::parabola:
+      return 1.0;
+    case BlendShape::circular:
+      return std::cos(theta / 2);
     case BlendShape::rational:
-    default: return b.weight;
+    default:
+      return b.weight;
   }
 }
 
 // Largest curvature of a blend: closed forms for parabola and arc, dense sampling otherwise.
 inline double blend_peak_curvature(const Segment<double>& seg, double delta, double theta,
                                    BlendShape shape) {
-  if (shape == BlendShape::parabola)
-    return std::tan(theta / 2) / (delta * std::cos(theta / 2));
+  if (shape == BlendShape::parabola) return std::tan(theta / 2) / (delta * std::cos(theta / 2));
   if (shape == BlendShape::circular) return std::tan(theta / 2) / delta;
   double peak = 0;
   constexpr int samples = 512;
@@ -110,8 +112,8 @@ inline void check_blend_settings(const BlendSettings& b, const std::string& wher
     throw Error(ErrorKind::config, where + ": blend size must be a positive number of mm, got " +
                                        std::to_string(b.size));
   if (b.shape == BlendShape::rational && !(std::isfinite(b.weight) && b.weight >= 0))
-    throw Error(ErrorKind::config, where + ": rational blend weight must be >= 0, got " +
-                                       std::to_string(b.weight));
+    throw Error(ErrorKind::config,
+                where + ": rational blend weight must be >= 0, got " + std::to_string(b.weight));
 }
 
 }  // namespace detail
@@ -174,7 +176,7 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
   const double reversal = settings.reversal_angle_deg * deg;
 
   Path run;
-  Eigen::Vector3d cursor = pts.front();  // where the next segment starts
+  Eigen::Vector3d cursor = pts.front();                             // where the next segment starts
   Eigen::Vector3d last_direction = (pts[1] - pts[0]).normalized();  // of the edge being walked
   // Lines start exactly where the previous segment ended and carry their edge's direction.
   // Only an exactly empty line is dropped: blends that meet at an edge's midpoint leave at
@@ -227,8 +229,8 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
     report.deviation = detail::blend_deviation(report.delta, theta, w);
 
     Segment<double> seg = Segment<double>::blend(
-        blend.shape == BlendShape::parabola ? SegmentKind::parabola : SegmentKind::rational,
-        pts[j], -report.delta * d_in, report.delta * d_out, w);
+        blend.shape == BlendShape::parabola ? SegmentKind::parabola : SegmentKind::rational, pts[j],
+        -report.delta * d_in, report.delta * d_out, w);
     add_line(seg.p0, d_in);
     report.peak_curvature = detail::blend_peak_curvature(seg, report.delta, theta, blend.shape);
     seg.corner = run.add_corner(report);

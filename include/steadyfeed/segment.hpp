@@ -38,17 +38,17 @@ template <typename Scalar = double>
 struct Segment {
   using Vector = Eigen::Matrix<Scalar, 3, 1>;
 
-  SegmentKind kind = SegmentKind::line;   // geometry type
-  Vector p0 = Vector::Zero();             // start point [mm]
-  Vector p1 = Vector::Zero();             // blends: the polyline vertex; lines: unused [mm]
-  Vector p2 = Vector::Zero();             // end point [mm]
-  QuadraticBezier<3, Scalar> local;       // blends: control points p0 - p1, 0, p2 - p1 [mm]
-  Vector direction = Vector::Zero();      // lines: unit direction [-]
-  Scalar weight = 1;                      // middle weight of a rational blend [-]
-  Scalar length = 0;                      // arc length of the whole segment [mm]
-  Scalar start = 0;                       // arc length of the path at this segment's start [mm]
-  std::int32_t corner = -1;               // index of the corner record for blends, -1 for lines
-  std::int32_t table = -1;                // index of the blend's arc-length data, -1 for lines
+  SegmentKind kind = SegmentKind::line;  // geometry type
+  Vector p0 = Vector::Zero();            // start point [mm]
+  Vector p1 = Vector::Zero();            // blends: the polyline vertex; lines: unused [mm]
+  Vector p2 = Vector::Zero();            // end point [mm]
+  QuadraticBezier<3, Scalar> local;      // blends: control points p0 - p1, 0, p2 - p1 [mm]
+  Vector direction = Vector::Zero();     // lines: unit direction [-]
+  Scalar weight = 1;                     // middle weight of a rational blend [-]
+  Scalar length = 0;                     // arc length of the whole segment [mm]
+  Scalar start = 0;                      // arc length of the path at this segment's start [mm]
+  std::int32_t corner = -1;              // index of the corner record for blends, -1 for lines
+  std::int32_t table = -1;               // index of the blend's arc-length data, -1 for lines
 
   // A line from a to b with unit direction `dir` (the edge's, or (b - a) normalised) [mm].
   static Segment line(const Vector& a, const Vector& b, const Vector& dir) noexcept {

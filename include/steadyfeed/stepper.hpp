@@ -77,8 +77,7 @@ class BasicStepper {
   }
 
   // For input that stepper_problem() accepted. noexcept; allocates nothing.
-  BasicStepper(const Path& path, const MotionSettings& motion, StepperMode mode,
-               Unchecked) noexcept
+  BasicStepper(const Path& path, const MotionSettings& motion, StepperMode mode, Unchecked) noexcept
       : path_(&path), mode_(mode), profile_(path.length(), motion) {
     reset();
   }
@@ -122,15 +121,25 @@ class BasicStepper {
   }
 
   // True once the final setpoint has been produced.
-  bool done() const noexcept { return done_; }
+  bool done() const noexcept {
+    return done_;
+  }
   // Number of setpoints a full run produces (ticks + 1, counting t = 0).
-  std::int64_t setpoint_count() const noexcept { return profile_.ticks() + 1; }
+  std::int64_t setpoint_count() const noexcept {
+    return profile_.ticks() + 1;
+  }
   // The time law in use.
-  const TrapezoidProfile<Scalar>& profile() const noexcept { return profile_; }
+  const TrapezoidProfile<Scalar>& profile() const noexcept {
+    return profile_;
+  }
   // The path being stepped.
-  const Path& path() const noexcept { return *path_; }
+  const Path& path() const noexcept {
+    return *path_;
+  }
   // The mode chosen at construction.
-  StepperMode mode() const noexcept { return mode_; }
+  StepperMode mode() const noexcept {
+    return mode_;
+  }
 
  private:
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
@@ -168,8 +177,8 @@ class BasicStepper {
     const Scalar speed = jet.first.norm();
     if (!(speed > Scalar(0))) return;
     const Scalar curl = jet.first.dot(jet.second) / (speed * speed * speed * speed);
-    const Scalar next = u_ + prev.v * ts / speed +
-                        ts * ts / Scalar(2) * (prev.a / speed - prev.v * prev.v * curl);
+    const Scalar next =
+        u_ + prev.v * ts / speed + ts * ts / Scalar(2) * (prev.a / speed - prev.v * prev.v * curl);
     if (next <= Scalar(1)) {
       u_ = std::max(next, u_);
       return;
@@ -220,8 +229,8 @@ class BasicStepper {
     return Scalar(2) * rest / (inv + std::sqrt(disc));
   }
 
-  void write(Setpoint& out, std::int64_t k, const typename TrapezoidProfile<Scalar>::State& st)
-      noexcept {
+  void write(Setpoint& out, std::int64_t k,
+             const typename TrapezoidProfile<Scalar>::State& st) noexcept {
     const auto& seg = path_->segment(segment_);
     const auto jet = seg.jet(u_);
     const Scalar speed = jet.first.norm();
@@ -239,8 +248,7 @@ class BasicStepper {
     if (speed > Scalar(0)) {
       const Vector tangent = jet.first / speed;
       // Curvature vector: the part of b'' normal to the tangent, over |b'|^2.
-      const Vector curvature =
-          (jet.second - jet.second.dot(tangent) * tangent) / (speed * speed);
+      const Vector curvature = (jet.second - jet.second.dot(tangent) * tangent) / (speed * speed);
       out.velocity = st.v * tangent;
       out.acceleration = st.a * tangent + st.v * st.v * curvature;
     } else {

@@ -23,8 +23,8 @@
 #include <string>
 #include <vector>
 
-#include "stepper_fixtures.hpp"
 #include "steadyfeed/linear_delta.hpp"
+#include "stepper_fixtures.hpp"
 
 namespace steadyfeed::bench {
 std::vector<Eigen::Vector3d> random_polyline(std::size_t count);  // bench_path.cpp
@@ -44,17 +44,20 @@ constexpr std::size_t random_vertices = 100000;
 
 std::vector<Eigen::Vector3d> case_points(int which) {
   switch (which) {
-    case 0: return steadyfeed::test::four_points();
-    case 1: return steadyfeed::test::polygon_circle(72, 20);
-    case 2: return steadyfeed::test::spiral(2000, 0.1);
-    default: return steadyfeed::bench::random_polyline(random_vertices);
+    case 0:
+      return steadyfeed::test::four_points();
+    case 1:
+      return steadyfeed::test::polygon_circle(72, 20);
+    case 2:
+      return steadyfeed::test::spiral(2000, 0.1);
+    default:
+      return steadyfeed::bench::random_polyline(random_vertices);
   }
 }
 constexpr double case_delta[4] = {1.0, 0.45, 0.45, 0.4};
 const char* const case_names[4] = {"four", "circle", "spiral", "random100k"};
 
-double turning_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                     const Eigen::Vector3d& c) {
+double turning_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d din = (b - a).normalized(), dout = (c - b).normalized();
   return std::atan2(din.cross(dout).norm(), din.dot(dout));
 }
@@ -163,8 +166,8 @@ void BM_geometry_kdl(benchmark::State& state, int which) {
 
 const bool registered = [] {
   for (int c = 0; c < 3; ++c)
-    benchmark::RegisterBenchmark((std::string("BM_tick/kdl/") + case_names[c]).c_str(),
-                                 BM_tick_kdl, c);
+    benchmark::RegisterBenchmark((std::string("BM_tick/kdl/") + case_names[c]).c_str(), BM_tick_kdl,
+                                 c);
   for (int c = 0; c < 4; ++c)
     benchmark::RegisterBenchmark((std::string("BM_build/kdl/") + case_names[c]).c_str(),
                                  BM_build_kdl, c);

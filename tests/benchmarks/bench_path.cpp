@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "stepper_fixtures.hpp"
 #include "steadyfeed/linear_delta.hpp"
 #include "steadyfeed/path_builder.hpp"
+#include "stepper_fixtures.hpp"
 
 namespace steadyfeed::bench {
 
@@ -54,10 +54,14 @@ constexpr int line_samples = 200;
 
 std::vector<Eigen::Vector3d> case_points(int which) {
   switch (which) {
-    case 0: return steadyfeed::test::four_points();
-    case 1: return steadyfeed::test::polygon_circle(72, 20);
-    case 2: return steadyfeed::test::spiral(2000, 0.1);
-    default: return steadyfeed::bench::random_polyline(random_vertices);
+    case 0:
+      return steadyfeed::test::four_points();
+    case 1:
+      return steadyfeed::test::polygon_circle(72, 20);
+    case 2:
+      return steadyfeed::test::spiral(2000, 0.1);
+    default:
+      return steadyfeed::bench::random_polyline(random_vertices);
   }
 }
 
@@ -137,8 +141,8 @@ const bool registered = [] {
   for (int c : {1, 0})
     for (const auto& [shape, name] : shapes)
       benchmark::RegisterBenchmark(
-          (std::string("BM_geometry/") + name + "/" + case_names[c]).c_str(), BM_geometry_ours,
-          c, shape)
+          (std::string("BM_geometry/") + name + "/" + case_names[c]).c_str(), BM_geometry_ours, c,
+          shape)
           ->Iterations(1);
   return true;
 }();

@@ -8,9 +8,9 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "stepper_fixtures.hpp"
 #include "steadyfeed/linear_delta.hpp"
 #include "steadyfeed/stepper.hpp"
+#include "stepper_fixtures.hpp"
 
 namespace {
 
@@ -73,8 +73,7 @@ const char* const case_names[3] = {"four", "circle", "spiral"};
 const bool registered = [] {
   for (int c = 0; c < 3; ++c) {
     const std::string name = case_names[c];
-    benchmark::RegisterBenchmark(("BM_tick/exact/" + name).c_str(), BM_tick, c,
-                                 StepperMode::exact);
+    benchmark::RegisterBenchmark(("BM_tick/exact/" + name).c_str(), BM_tick, c, StepperMode::exact);
     benchmark::RegisterBenchmark(("BM_tick/taylor/" + name).c_str(), BM_tick, c,
                                  StepperMode::taylor);
     benchmark::RegisterBenchmark(("BM_tick/delta/" + name).c_str(), BM_tick_delta, c);
