@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <string>
 
 #include "steadyfeed/setpoint_writer.hpp"
 
@@ -58,6 +60,27 @@ void polyline(std::string& svg, const std::vector<std::pair<double, double>>& pt
   svg += "'/>\n";
 }
 
+// Joint names from a label such as "towers A/B/C": the slash-separated names of its last word,
+// "1", "2", "3" when there are not three of them.
+std::array<std::string, 3> joint_names(const std::string& label) {
+  const std::size_t space = label.find_last_of(' ');
+  const std::string last = space == std::string::npos ? label : label.substr(space + 1);
+  std::array<std::string, 3> out;
+  std::size_t from = 0, k = 0;
+  for (; k < 3; ++k) {
+    const std::size_t slash = last.find('/', from);
+    out[k] = last.substr(from, slash == std::string::npos ? std::string::npos : slash - from);
+    if (out[k].empty()) break;
+    if (slash == std::string::npos) {
+      ++k;
+      break;
+    }
+    from = slash + 1;
+  }
+  if (k != 3 || last.find('/', from) != std::string::npos) out = {"1", "2", "3"};
+  return out;
+}
+
 }  // namespace
 
 PlotCollector::PlotCollector(std::size_t capacity)
@@ -95,6 +118,7 @@ void PlotCollector::merge_buckets() {
       b.t1 = c.t1;
       b.v_min = std::min(b.v_min, c.v_min);
       b.v_max = std::max(b.v_max, c.v_max);
+      b.cruise_peak = std::max(b.cruise_peak, c.cruise_peak);
       for (int k = 0; k < 3; ++k) {
         b.a_min[k] = std::min(b.a_min[k], c.a_min[k]);
         b.a_max[k] = std::max(b.a_max[k], c.a_max[k]);
@@ -107,26 +131,32 @@ void PlotCollector::merge_buckets() {
 }
 
 void PlotCollector::add(const TickRecord& r) {
-  const bool extruding = has_prev_ && r.e > prev_e_;
-  prev_e_ = r.e;
-  has_prev_ = true;
+  // The run kind, not e increments: point lists and demos are extrusion runs with e = 0.
+  const bool extruding = r.kind == RunKind::extrusion;
   if (xy_.empty() || extruding != xy_.back().extruding ||
       std::hypot(r.position.x() - xy_.back().x, r.position.y() - xy_.back().y) >= xy_spacing_) {
     xy_.push_back({r.position.x(), r.position.y(), extruding});
     if (xy_.size() > capacity_) thin_xy();
   }
+  // A cruise tick keeps the speed of the tick before; ramps change it every tick.
+  const bool cruise =
+      r.speed > 0 && std::fabs(r.speed - prev_speed_) <= 1e-9 * std::max(r.speed, 1.0);
+  prev_speed_ = r.speed;
+  const double qdd = cruise ? r.joint_acceleration.cwiseAbs().maxCoeff() : 0.0;
   if (in_bucket_ == 0) {
     if (buckets_.size() >= capacity_) merge_buckets();
     Bucket b;
     b.t0 = b.t1 = r.t;
     b.v_min = b.v_max = r.speed;
     for (int k = 0; k < 3; ++k) b.a_min[k] = b.a_max[k] = r.joint_acceleration(k);
+    b.cruise_peak = qdd;
     buckets_.push_back(b);
   } else {
     Bucket& b = buckets_.back();
     b.t1 = r.t;
     b.v_min = std::min(b.v_min, r.speed);
     b.v_max = std::max(b.v_max, r.speed);
+    b.cruise_peak = std::max(b.cruise_peak, qdd);
     for (int k = 0; k < 3; ++k) {
       b.a_min[k] = std::min(b.a_min[k], r.joint_acceleration(k));
       b.a_max[k] = std::max(b.a_max[k], r.joint_acceleration(k));
@@ -138,7 +168,7 @@ void PlotCollector::add(const TickRecord& r) {
 void PlotCollector::write_svg(const std::string& path, const std::string& title,
                               double max_joint_acceleration, const char* joint_label) const {
   const double xy_top = 60, xy_height = 600, v_top = xy_top + xy_height + 80, v_height = 250,
-               a_top = v_top + v_height + 80, a_height = 320, height = a_top + a_height + 60;
+               a_top = v_top + v_height + 80, a_height = 320, height = a_top + a_height + 96;
   std::string svg;
   auto out = std::back_inserter(svg);
   fmt::format_to(out,
@@ -195,29 +225,84 @@ void PlotCollector::write_svg(const std::string& path, const std::string& title,
   polyline(svg, upper, "#1f5fbf", 1.2);
   polyline(svg, lower, "#1f5fbf", 0.8, "stroke-opacity='0.5'");
 
-  // Joint accelerations against time with the limits.
-  double a_hi = max_joint_acceleration;
-  for (const Bucket& b : buckets_)
-    for (int k = 0; k < 3; ++k) a_hi = std::max({a_hi, b.a_max[k], -b.a_min[k]});
-  const Axis aa{-1.1 * a_hi, 1.1 * a_hi, a_top + a_height, a_top};
+  // Joint accelerations against time, the y axis scaled to the data. Ramps change the speed
+  // every tick and their tangential acceleration can dwarf the cruise curves: when they reach
+  // more than three times the cruise peak, the axis follows the cruise peak and the ramp spikes
+  // are clipped at the frame. The limits are drawn when they fall inside the range, otherwise a
+  // label says how far off scale they are.
+  double a_peak = 0, cruise_peak = 0;
+  for (const Bucket& b : buckets_) {
+    cruise_peak = std::max(cruise_peak, b.cruise_peak);
+    for (int k = 0; k < 3; ++k) a_peak = std::max({a_peak, b.a_max[k], -b.a_min[k]});
+  }
+  const bool clipped = cruise_peak > 0 && a_peak > 3 * cruise_peak;
+  const double limit = max_joint_acceleration;
+  const bool has_limit = std::isfinite(limit) && limit > 0;
+  double a_hi = 1.15 * (clipped ? cruise_peak : a_peak);
+  if (!(a_hi > 0)) a_hi = has_limit ? 1.15 * limit : 1.0;
+  const bool limit_on_scale = has_limit && limit <= a_hi;
+  const Axis aa{-a_hi, a_hi, a_top + a_height, a_top};
+  const auto clip = [a_hi](double v) { return std::clamp(v, -a_hi, a_hi); };
+  const std::array<std::string, 3> names = joint_names(joint_label);
   frame(svg, a_top, a_height,
-        fmt::format("Joint accelerations, {} 1/2/3 (red dashed: limit +-{:g} mm/s^2)", joint_label,
-                    max_joint_acceleration),
+        limit_on_scale
+            ? fmt::format("Joint accelerations, {} (red dashed: limits \u00b1{:g} mm/s^2)",
+                          joint_label, limit)
+            : fmt::format("Joint accelerations, {}", joint_label),
         "t [s]", "qdd [mm/s^2]", at_v, aa);
-  for (double limit : {max_joint_acceleration, -max_joint_acceleration})
-    fmt::format_to(out,
-                   "<line x1='{}' y1='{:.2f}' x2='{}' y2='{:.2f}' stroke='red' "
-                   "stroke-dasharray='8 5' stroke-width='1.5'/>\n",
-                   margin, aa(limit), width - margin, aa(limit));
+  fmt::format_to(out,
+                 "<line x1='{}' y1='{:.2f}' x2='{}' y2='{:.2f}' stroke='#999' "
+                 "stroke-dasharray='3 3' stroke-width='0.8'/>\n"
+                 "<text x='{}' y='{:.2f}' font-size='11' text-anchor='end'>0</text>\n",
+                 margin, aa(0), width - margin, aa(0), margin - 4, aa(0) + 4);
+  if (limit_on_scale) {
+    for (double l : {limit, -limit})
+      fmt::format_to(out,
+                     "<line x1='{}' y1='{:.2f}' x2='{}' y2='{:.2f}' stroke='red' "
+                     "stroke-dasharray='8 5' stroke-width='1.5'/>\n",
+                     margin, aa(l), width - margin, aa(l));
+  }
+  // Notes go under the panel's axis label, clear of the curves.
+  double note_y = a_top + a_height + 56;
+  const auto note = [&](const std::string& text, const char* color) {
+    fmt::format_to(out, "<text x='{}' y='{}' font-size='12' fill='{}'>{}</text>\n", margin + 8,
+                   note_y, color, text);
+    note_y += 16;
+  };
+  const auto percent = [&](double v) { return fmt::format("{:.2g} %", 100 * v / limit); };
+  if (has_limit && !limit_on_scale)
+    note(clipped ? fmt::format("limits \u00b1{:g} mm/s^2 (off scale, cruise peak {:.3g} = {})",
+                               limit, cruise_peak, percent(cruise_peak))
+                 : fmt::format("limits \u00b1{:g} mm/s^2 (off scale, peak {:.3g} = {})", limit,
+                               a_peak, percent(a_peak)),
+         "#c00000");
+  if (clipped)
+    note(has_limit ? fmt::format("ramps reach {:.4g} mm/s^2 = {} of the limit (clipped at the "
+                                 "frame; the axis follows the cruise ticks)",
+                                 a_peak, percent(a_peak))
+                   : fmt::format("ramps reach {:.4g} mm/s^2 (clipped at the frame; the axis "
+                                 "follows the cruise ticks)",
+                                 a_peak),
+         "#555555");
   for (int k = 0; k < 3; ++k) {
     upper.clear();
     lower.clear();
     for (const Bucket& b : buckets_) {
-      upper.emplace_back(at_v(b.t0), aa(b.a_max[k]));
-      lower.emplace_back(at_v(b.t0), aa(b.a_min[k]));
+      upper.emplace_back(at_v(b.t0), aa(clip(b.a_max[k])));
+      lower.emplace_back(at_v(b.t0), aa(clip(b.a_min[k])));
     }
     polyline(svg, upper, joint_colors[k], 1.0);
     polyline(svg, lower, joint_colors[k], 1.0);
+  }
+  // Legend: one swatch per joint, right-aligned above the panel, clear of the curves.
+  const double legend_w = 150, legend_x = width - margin - legend_w, legend_y = a_top - 26;
+  for (int k = 0; k < 3; ++k) {
+    const double x = legend_x + 10 + 48 * k;
+    fmt::format_to(out,
+                   "<line x1='{}' y1='{}' x2='{}' y2='{}' stroke='{}' stroke-width='3'/>\n"
+                   "<text x='{}' y='{}' font-size='12'>{}</text>\n",
+                   x, legend_y + 11, x + 18, legend_y + 11, joint_colors[k], x + 22, legend_y + 15,
+                   names[static_cast<std::size_t>(k)]);
   }
   svg += "</svg>\n";
 

@@ -506,6 +506,7 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
   JointState js;
   TickRecord record;
   record.run = stats.index;
+  record.kind = run.kind;
   bool have_prev = false;
   while (!stepper.done()) {
     stepper.step(sp);
@@ -616,6 +617,7 @@ void ProgramPlanner::plan_extruder(const Run& run) {
 
   TickRecord record;
   record.run = stats.index;
+  record.kind = run.kind;
   record.position = first.position;
   record.joints = js.position;
   const double sign = change > 0 ? 1.0 : -1.0;

@@ -112,6 +112,9 @@ TEST(Program, GapBetweenRunsGetsATravelAndTimeStaysContinuous) {
   ASSERT_FALSE(sink.warnings.empty());
   EXPECT_EQ(sink.warnings.front().line, 5u);
   check_stream(sink.ticks, 1e-3, 150);
+  // Every record carries its run's kind.
+  for (const TickRecord& r : sink.ticks)
+    EXPECT_EQ(r.kind, r.run == 1 ? RunKind::travel : RunKind::extrusion) << r.run;
 }
 
 TEST(Program, RetractionMovesOnlyTheExtruder) {

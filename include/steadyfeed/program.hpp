@@ -113,6 +113,7 @@ struct TickRecord {
   std::uint64_t run = 0;                                         // run index from 0 [-]
   Eigen::Vector3d joint_velocity = Eigen::Vector3d::Zero();      // qd [mm/s]
   Eigen::Vector3d joint_acceleration = Eigen::Vector3d::Zero();  // qdd [mm/s^2]
+  RunKind kind = RunKind::travel;                                // what the run does [-]
 };
 
 // Something the planner did that deserves attention.
