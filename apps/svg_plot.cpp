@@ -95,11 +95,11 @@ void PlotCollector::thin_xy() {
     std::vector<XyPoint> kept;
     kept.reserve(xy_.size());
     for (const XyPoint& p : xy_) {
-      if (kept.empty() || p.extruding != kept.back().extruding ||
+      if (kept.empty() || p.extruding != kept.back().extruding || p.rest ||
           std::hypot(p.x - kept.back().x, p.y - kept.back().y) >= xy_spacing_)
         kept.push_back(p);
     }
-    // Flag changes alone may exceed the capacity: then keep every other point.
+    // Flag changes and rest points alone may exceed the capacity: then keep every other point.
     if (kept.size() == xy_.size()) {
       std::vector<XyPoint> half;
       for (std::size_t i = 0; i < kept.size(); i += 2) half.push_back(kept[i]);
@@ -133,9 +133,11 @@ void PlotCollector::merge_buckets() {
 void PlotCollector::add(const TickRecord& r) {
   // The run kind, not e increments: point lists and demos are extrusion runs with e = 0.
   const bool extruding = r.kind == RunKind::extrusion;
-  if (xy_.empty() || extruding != xy_.back().extruding ||
+  // Points at rest (run ends, exact stops) are kept, so that decimation does not cut a stop.
+  const bool rest = r.speed == 0;
+  if (xy_.empty() || extruding != xy_.back().extruding || rest ||
       std::hypot(r.position.x() - xy_.back().x, r.position.y() - xy_.back().y) >= xy_spacing_) {
-    xy_.push_back({r.position.x(), r.position.y(), extruding});
+    xy_.push_back({r.position.x(), r.position.y(), extruding, rest});
     if (xy_.size() > capacity_) thin_xy();
   }
   // A cruise tick keeps the speed of the tick before; ramps change it every tick.
@@ -204,7 +206,7 @@ void PlotCollector::write_svg(const std::string& path, const std::string& title,
     if (last || xy_[i + 1].extruding != xy_[i].extruding) {
       // The next polyline starts where this one ends, so that the path has no gaps.
       if (!last) line.emplace_back(ax(xy_[i + 1].x), ay(xy_[i + 1].y));
-      polyline(svg, line, xy_[i + (last ? 0 : 1)].extruding ? "#1f5fbf" : "#aaaaaa", 1.2);
+      polyline(svg, line, xy_[i].extruding ? "#1f5fbf" : "#aaaaaa", 1.2);
       line.clear();
     }
   }

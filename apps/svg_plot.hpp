@@ -32,7 +32,8 @@ class PlotCollector {
  private:
   struct XyPoint {
     double x, y;
-    bool extruding;
+    bool extruding;  // of an extrusion run
+    bool rest;       // speed 0: kept by thinning while it can be
   };
   // min/max over a time bucket of several ticks.
   struct Bucket {
