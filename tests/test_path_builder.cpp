@@ -226,6 +226,14 @@ TEST(PathBuilder, BadInputNamesThePoint) {
     EXPECT_NE(std::string(e.what()).find("point 2"), std::string::npos) << e.what();
   }
   EXPECT_THROW(build_paths({{1, 1, 1}}, settings), Error);
+  // Finite but overflowing edge lengths (found by fuzz_path): named, not NaN blends.
+  try {
+    build_paths({{0, 0, 0}, {1, 0, 0}, {0, -1e300, 0}}, settings);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("point 2"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(build_paths({{0, 0, 0}, {1e175, 1, 0}}, settings), Error);
   EXPECT_THROW(build_paths({{1, 1, 1}, {1, 1, 1}}, settings), Error);
   EXPECT_THROW(build_paths({}, settings), Error);
   PathSettings bad = settings;

@@ -194,6 +194,9 @@ TEST(Stepper, RejectsBadSettings) {
     EXPECT_THROW(Stepper(path, m, StepperMode::exact), Error);
   }
   EXPECT_THROW(Stepper(Path(), MotionSettings{}, StepperMode::exact), Error);
+  // Positive but absurd: the tick count would overflow (found by fuzz_path).
+  EXPECT_THROW(Stepper(path, MotionSettings{4.9e-324, 100, 1e-3}, StepperMode::exact), Error);
+  EXPECT_THROW(Stepper(path, MotionSettings{10, 100, 1e-300}, StepperMode::exact), Error);
 }
 
 TEST(Stepper, FloatInstantiationRuns) {

@@ -44,6 +44,9 @@ struct BlendOverride {
   BlendSettings blend;     // settings for that vertex
 };
 
+// Largest accepted coordinate magnitude [mm] (1000 km): keeps every length finite.
+inline constexpr double max_coordinate = 1e9;
+
 // Everything build_paths() needs besides the points.
 struct PathSettings {
   BlendSettings blend;                   // global blend settings
@@ -122,7 +125,8 @@ inline void check_blend_settings(const BlendSettings& b, const std::string& wher
 // delta_j = min(delta_requested_j, |edge_in|/2, |edge_out|/2), where the request is the fixed
 // delta, or for a tolerance eps the delta whose deviation is exactly eps:
 // delta = eps (1 + w) / sin(theta/2) (w = 1 parabola, cos(theta/2) circle, else the weight).
-// Throws Error(input) for fewer than two distinct points or a non-finite coordinate (naming the
+// Throws Error(input) for fewer than two distinct points or a coordinate that is not finite or
+// beyond max_coordinate (naming the
 // point index), Error(config) for bad settings.
 //
 //   PathSettings settings;
@@ -149,6 +153,11 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite())
       throw Error(ErrorKind::input, "point " + std::to_string(i) + " has a non-finite coordinate");
+    // Far larger coordinates would overflow edge lengths (norm() of 1e175 is inf) and put NaN
+    // into blends; no machine has them.
+    if (points[i].cwiseAbs().maxCoeff() > max_coordinate)
+      throw Error(ErrorKind::input, "point " + std::to_string(i) + " has a coordinate beyond " +
+                                        std::to_string(max_coordinate) + " mm");
     if (!pts.empty() && (points[i] - pts.back()).norm() <= settings.merge_distance) {
       ++out.diagnostics.merged_points;
       continue;

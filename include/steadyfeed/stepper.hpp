@@ -62,6 +62,8 @@ class BasicStepper {
   using Path = BasicPath<Scalar>;
   using Setpoint = BasicSetpoint<Scalar>;
   using Vector = Eigen::Matrix<Scalar, 3, 1>;
+  // Most ticks a run may take [-]: 1e12, about 31 years at 1 ms.
+  static constexpr double max_ticks = 1e12;
   // Segments the Taylor hand-over crosses in one tick before it falls back to a search.
   static constexpr int max_taylor_handovers = 16;
 
@@ -73,6 +75,13 @@ class BasicStepper {
   static const char* stepper_problem(const Path& path, const MotionSettings& motion) noexcept {
     if (const char* problem = motion_problem(motion)) return problem;
     if (path.empty() || !(path.length() > Scalar(0))) return "cannot step an empty path";
+    if (!std::isfinite(static_cast<double>(path.length()))) return "path length is not finite";
+    // The tick counter is 64-bit; a run longer than max_ticks (31 years at 1 ms) is a mistake in
+    // the settings (a speed of 1e-300 mm/s, say), not a run.
+    const double ticks = (static_cast<double>(path.length()) / motion.speed +
+                          2 * motion.speed / motion.acceleration) /
+                         motion.servo_period;
+    if (!(ticks < max_ticks)) return "the run would take more than 1e12 servo ticks";
     return nullptr;
   }
 
@@ -145,7 +154,7 @@ class BasicStepper {
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
   static const MotionSettings& checked(const Path& path, const MotionSettings& motion) {
     validate(motion);
-    if (stepper_problem(path, motion)) throw Error(ErrorKind::input, "cannot step an empty path");
+    if (const char* problem = stepper_problem(path, motion)) throw Error(ErrorKind::input, problem);
     return motion;
   }
 #endif
