@@ -56,7 +56,8 @@ void check_accepted(const Config& config, const char* origin) {
   std::string yaml;
   require(attempt("to_yaml", [&] { yaml = steadyfeed::to_yaml(config); }), "to_yaml threw");
   Config back;
-  if (!attempt("load_config_string", [&] { back = steadyfeed::load_config_string(yaml, "<to_yaml>"); }))
+  if (!attempt("load_config_string",
+               [&] { back = steadyfeed::load_config_string(yaml, "<to_yaml>"); }))
     finding(std::string("to_yaml output does not load:\n") + yaml);
   require(back == config, std::string("to_yaml does not round-trip:\n") + yaml);
 

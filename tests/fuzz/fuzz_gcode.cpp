@@ -230,9 +230,9 @@ void compare(const Outcome& a, const Outcome& b) {
           "reading in pieces changes the summary counts");
   require(s.warnings.size() == t.warnings.size(), "reading in pieces changes the warning count");
   for (std::size_t i = 0; i < s.warnings.size(); ++i)
-    require(s.warnings[i].line == t.warnings[i].line &&
-                s.warnings[i].message == t.warnings[i].message,
-            "reading in pieces changes a warning");
+    require(
+        s.warnings[i].line == t.warnings[i].line && s.warnings[i].message == t.warnings[i].message,
+        "reading in pieces changes a warning");
   require(s.extruded == t.extruded && s.retracted == t.retracted && s.final_e == t.final_e,
           "reading in pieces changes the E totals");
 }
@@ -254,8 +254,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (options.skip_malformed && whole.failed)
     finding("read_gcode threw under skip_malformed: " + whole.error);
   check_outcome(whole, options.skip_malformed);
-  const Outcome pieces = read_in_pieces(text, options, static_cast<std::uint32_t>(control >> 4) +
-                                                          static_cast<std::uint32_t>(size));
+  const Outcome pieces = read_in_pieces(
+      text, options, static_cast<std::uint32_t>(control >> 4) + static_cast<std::uint32_t>(size));
   compare(whole, pieces);
   return 0;
 }

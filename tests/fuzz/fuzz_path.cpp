@@ -91,15 +91,24 @@ class Bytes {
   double setting(double typical) {
     const std::uint8_t b = byte();
     switch (b) {
-      case 0: return 0.0;
-      case 1: return -typical;
-      case 2: return std::numeric_limits<double>::quiet_NaN();
-      case 3: return std::numeric_limits<double>::infinity();
-      case 4: return -std::numeric_limits<double>::infinity();
-      case 5: return std::numeric_limits<double>::denorm_min();
-      case 6: return 1e300;
-      case 7: return raw_double();
-      default: return typical * std::exp2((static_cast<int>(b) - 128) / 16.0);
+      case 0:
+        return 0.0;
+      case 1:
+        return -typical;
+      case 2:
+        return std::numeric_limits<double>::quiet_NaN();
+      case 3:
+        return std::numeric_limits<double>::infinity();
+      case 4:
+        return -std::numeric_limits<double>::infinity();
+      case 5:
+        return std::numeric_limits<double>::denorm_min();
+      case 6:
+        return 1e300;
+      case 7:
+        return raw_double();
+      default:
+        return typical * std::exp2((static_cast<int>(b) - 128) / 16.0);
     }
   }
 
@@ -109,17 +118,28 @@ class Bytes {
     const std::uint8_t t = byte();
     if (t >= 200 && t < 240) return previous;
     switch (t) {
-      case 240: return std::numeric_limits<double>::quiet_NaN();
-      case 241: return std::numeric_limits<double>::infinity();
-      case 242: return 1e300;
-      case 243: return -1e300;
-      case 244: return 1e-300;
-      case 245: return raw_double();
-      case 246: return std::nextafter(previous, std::numeric_limits<double>::infinity());
-      case 247: return previous - 1e-12;
-      case 248: return previous + 1e-6;
-      case 249: return previous * 1e6;
-      default: return (static_cast<int>(t) - 100) * scale;
+      case 240:
+        return std::numeric_limits<double>::quiet_NaN();
+      case 241:
+        return std::numeric_limits<double>::infinity();
+      case 242:
+        return 1e300;
+      case 243:
+        return -1e300;
+      case 244:
+        return 1e-300;
+      case 245:
+        return raw_double();
+      case 246:
+        return std::nextafter(previous, std::numeric_limits<double>::infinity());
+      case 247:
+        return previous - 1e-12;
+      case 248:
+        return previous + 1e-6;
+      case 249:
+        return previous * 1e6;
+      default:
+        return (static_cast<int>(t) - 100) * scale;
     }
   }
 
@@ -231,8 +251,12 @@ void check_paths(const PathSet& set, const std::vector<Eigen::Vector3d>& points,
       if (overrides[c.vertex] > 1 || b.sizing != BlendSizing::tolerance) continue;
       const double allowed = b.size + tolerance_slack * std::max(1.0, b.size);
       require(c.deviation <= allowed, "reported blend deviation above the tolerance");
-      const double measured = (seg.point(0.5) - points[c.vertex]).norm();
-      require(measured <= allowed, "measured blend deviation above the tolerance");
+      // Measured in absolute coordinates, which carry rounding of a few ulps of their size.
+      const Eigen::Vector3d& vertex = points[c.vertex];
+      const double rounding =
+          8 * std::numeric_limits<double>::epsilon() * vertex.lpNorm<Eigen::Infinity>();
+      const double measured = (seg.point(0.5) - vertex).norm();
+      require(measured <= allowed + rounding, "measured blend deviation above the tolerance");
     }
   }
 }
