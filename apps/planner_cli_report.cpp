@@ -11,20 +11,6 @@
 
 namespace steadyfeed::cli {
 
-const char* run_kind_name(RunKind kind) {
-  switch (kind) {
-    case RunKind::extrusion:
-      return "extrusion";
-    case RunKind::travel:
-      return "travel";
-    case RunKind::retraction:
-      return "retraction";
-    case RunKind::unretraction:
-      return "unretraction";
-  }
-  return "unknown";
-}
-
 CliSink::CliSink(TickSink& writer, PlotCollector* plot, bool keep_runs, std::string input_name)
     : writer_(&writer), plot_(plot), keep_runs_(keep_runs), input_name_(std::move(input_name)) {}
 
@@ -61,7 +47,7 @@ nlohmann::json vec(const Eigen::Vector3d& v) {
 nlohmann::json run_json(const RunStats& r) {
   nlohmann::json j;
   j["index"] = r.index;
-  j["kind"] = run_kind_name(r.kind);
+  j["kind"] = to_string(r.kind);
   j["inserted"] = r.inserted;
   j["first_line"] = r.first_line;
   j["last_line"] = r.last_line;

@@ -74,7 +74,4 @@ struct ReportInputs {
 void write_report(const std::string& path, const ReportInputs& inputs, const Config& config,
                   const Machine& machine, const ProgramTotals& totals, const CliSink& sink);
 
-// Name of a run kind for reports and messages.
-const char* run_kind_name(RunKind kind);
-
 }  // namespace steadyfeed::cli

@@ -67,20 +67,6 @@ Machine make_machine(const MachineConfig& config) {
 
 namespace {
 
-const char* kind_name(RunKind kind) {
-  switch (kind) {
-    case RunKind::extrusion:
-      return "extrusion";
-    case RunKind::travel:
-      return "travel";
-    case RunKind::retraction:
-      return "retraction";
-    case RunKind::unretraction:
-      return "unretraction";
-  }
-  return "run";
-}
-
 std::string point_text(const Eigen::Vector3d& p) {
   char text[128];
   std::snprintf(text, sizeof text, "(%.6g, %.6g, %.6g) mm", p.x(), p.y(), p.z());
@@ -300,7 +286,7 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
   } catch (const Error& error) {
     if (error.kind() != ErrorKind::input) throw;
     ++totals_.skipped_runs;
-    warn(run.vertices.front().line, std::string("skipped a ") + kind_name(run.kind) +
+    warn(run.vertices.front().line, std::string("skipped a ") + to_string(run.kind) +
                                         " run that cannot be built: " + error.message());
     return;
   }
@@ -412,17 +398,17 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
 
   if (stats.capped > 0)
     warn(stats.first_line, std::to_string(stats.capped) + " corner blend(s) of this " +
-                               kind_name(run.kind) +
+                               to_string(run.kind) +
                                " run were made smaller than asked to fit their edges");
   if (diagnostics.stops > 0)
     warn(stats.first_line, std::to_string(diagnostics.stops) + " near-reversal(s) in this " +
-                               kind_name(run.kind) + " run became exact stops");
+                               to_string(run.kind) + " run became exact stops");
   if (stats.limit_exceeded_ticks > 0) {
     char text[256];
     std::snprintf(text, sizeof text,
                   "%s run (lines %zu-%zu) exceeds a joint limit on %llu ticks: peak |qd| %.6g "
                   "mm/s (limit %g), peak |qdd| %.6g mm/s^2 (limit %g)",
-                  kind_name(run.kind), stats.first_line, stats.last_line,
+                  to_string(run.kind), stats.first_line, stats.last_line,
                   static_cast<unsigned long long>(stats.limit_exceeded_ticks),
                   stats.peak_joint_velocity.maxCoeff(), machine_.max_joint_velocity,
                   stats.peak_joint_acceleration.maxCoeff(), machine_.max_joint_acceleration);
@@ -482,7 +468,7 @@ double ProgramPlanner::apply_choice(const SpeedChoice& choice, const PathMap& ma
     std::snprintf(text, sizeof text,
                   "%s run: speed %g mm/s is infeasible; the largest feasible constant speed is "
                   "%.6g mm/s, bound by %s of %s at %s",
-                  kind_name(run.kind), choice.speed, m.speed, to_string(m.binding), joint,
+                  to_string(run.kind), choice.speed, m.speed, to_string(m.binding), joint,
                   point_text(m.where.position).c_str());
     if (settings_.strict)
       throw Error(ErrorKind::infeasible, text, SourceLocation{settings_.file_name, line, 0, ""});
@@ -547,7 +533,7 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
         std::snprintf(text, sizeof text,
                       "at t = %.6g s, %s (%.6g, %.6g, %.6g): joint velocity |qd| = %.6g mm/s "
                       "(limit %g), joint acceleration |qdd| = %.6g mm/s^2 (limit %g) at %g mm/s",
-                      t, kind_name(run.kind), sp.position.x(), sp.position.y(), sp.position.z(),
+                      t, to_string(run.kind), sp.position.x(), sp.position.y(), sp.position.z(),
                       delta ? qd.maxCoeff() : sp.velocity.norm(), machine_.max_joint_velocity,
                       delta ? qdd.maxCoeff() : sp.acceleration.norm(),
                       machine_.max_joint_acceleration, motion.speed);
@@ -582,7 +568,7 @@ void ProgramPlanner::plan_extruder(const Run& run) {
   const double change = last.e - first.e;
   if (!(std::fabs(change) > 0)) {
     ++totals_.skipped_runs;
-    warn(first.line, std::string("skipped a ") + kind_name(run.kind) + " without E change");
+    warn(first.line, std::string("skipped a ") + to_string(run.kind) + " without E change");
     return;
   }
   JointState js;

@@ -70,6 +70,21 @@ enum class RunKind {
   unretraction,  // E increases, XYZ does not move
 };
 
+// The kind's name as spelled in the enum, for messages and reports; never null.
+constexpr const char* to_string(RunKind kind) noexcept {
+  switch (kind) {
+    case RunKind::extrusion:
+      return "extrusion";
+    case RunKind::travel:
+      return "travel";
+    case RunKind::retraction:
+      return "retraction";
+    case RunKind::unretraction:
+      return "unretraction";
+  }
+  return "unknown";
+}
+
 // One vertex of a run: the state at the end of one (piece of a) move.
 struct RunVertex {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // machine position [mm]

@@ -23,12 +23,9 @@
 #include <string>
 #include <vector>
 
+#include "bench_cases.hpp"
 #include "steadyfeed/linear_delta.hpp"
 #include "stepper_fixtures.hpp"
-
-namespace steadyfeed::bench {
-std::vector<Eigen::Vector3d> random_polyline(std::size_t count);  // bench_path.cpp
-}  // namespace steadyfeed::bench
 
 namespace {
 
@@ -40,22 +37,10 @@ constexpr double eqradius = 1.0;
 constexpr double edge_share = 0.999;
 // Arc-length step of the dense geometry scan [mm].
 constexpr double scan_step = 1e-3;
-constexpr std::size_t random_vertices = 100000;
 
-std::vector<Eigen::Vector3d> case_points(int which) {
-  switch (which) {
-    case 0:
-      return steadyfeed::test::four_points();
-    case 1:
-      return steadyfeed::test::polygon_circle(72, 20);
-    case 2:
-      return steadyfeed::test::spiral(2000, 0.1);
-    default:
-      return steadyfeed::bench::random_polyline(random_vertices);
-  }
-}
-constexpr double case_delta[4] = {1.0, 0.45, 0.45, 0.4};
-const char* const case_names[4] = {"four", "circle", "spiral", "random100k"};
+using steadyfeed::bench::case_delta;
+using steadyfeed::bench::case_names;
+using steadyfeed::bench::case_points;
 
 double turning_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d din = (b - a).normalized(), dout = (c - b).normalized();

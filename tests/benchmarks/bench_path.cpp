@@ -10,32 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "bench_cases.hpp"
 #include "steadyfeed/linear_delta.hpp"
 #include "steadyfeed/path_builder.hpp"
 #include "stepper_fixtures.hpp"
-
-namespace steadyfeed::bench {
-
-// A planar random walk of `count` vertices, edges 1 to 2 mm, every turn 10 to 90 degrees left
-// or right, so that neither we nor KDL split or reject a corner at delta (radius) 0.4 mm.
-// Shared with bench_kdl.cpp, which declares it.
-std::vector<Eigen::Vector3d> random_polyline(std::size_t count) {
-  std::mt19937_64 rng(20240608);
-  std::uniform_real_distribution<double> edge(1.0, 2.0), turn(10.0, 90.0), side(0.0, 1.0);
-  std::vector<Eigen::Vector3d> pts;
-  pts.reserve(count);
-  Eigen::Vector3d p(0, 0, 0);
-  double heading = 0;
-  for (std::size_t k = 0; k < count; ++k) {
-    pts.push_back(p);
-    const double len = edge(rng);
-    p += len * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0);
-    heading += (side(rng) < 0.5 ? -1 : 1) * turn(rng) * M_PI / 180;
-  }
-  return pts;
-}
-
-}  // namespace steadyfeed::bench
 
 namespace {
 
@@ -44,30 +22,15 @@ using steadyfeed::BlendSizing;
 using steadyfeed::Path;
 using steadyfeed::PathSettings;
 
-// Vertices of the random polyline of the construction benchmark.
-constexpr std::size_t random_vertices = 100000;
 // Path speed of the geometry comparison [mm/s].
 constexpr double geometry_speed = 20.0;
 // Samples per blend and per line when scanning a path [-].
 constexpr int blend_samples = 2000;
 constexpr int line_samples = 200;
 
-std::vector<Eigen::Vector3d> case_points(int which) {
-  switch (which) {
-    case 0:
-      return steadyfeed::test::four_points();
-    case 1:
-      return steadyfeed::test::polygon_circle(72, 20);
-    case 2:
-      return steadyfeed::test::spiral(2000, 0.1);
-    default:
-      return steadyfeed::bench::random_polyline(random_vertices);
-  }
-}
-
-// The fixed delta of each case [mm] (the spiral's is capped to half-edges).
-constexpr double case_delta[4] = {1.0, 0.45, 0.45, 0.4};
-const char* const case_names[4] = {"four", "circle", "spiral", "random100k"};
+using steadyfeed::bench::case_delta;
+using steadyfeed::bench::case_names;
+using steadyfeed::bench::case_points;
 
 void BM_build_ours(benchmark::State& state, int which) {
   const std::vector<Eigen::Vector3d> pts = case_points(which);
