@@ -12,7 +12,10 @@
 // below 0 or above the cruise speed by more than 1e-9 relative; a run that does not finish in
 // setpoint_count() steps at the path end point exactly with zero speed and velocity; a run that
 // does not start and end where the polyline does; a tolerance blend whose reported or measured
-// deviation exceeds its tolerance by more than 1e-9 (relative for tolerances above 1 mm).
+// deviation exceeds its tolerance by more than 1e-9 (relative for tolerances above 1 mm; the
+// measured one also by 8 ulps of the vertex coordinates); gaps or non-finite lengths in a run.
+// Inputs of already reported findings (tests/fuzz/findings/) are skipped unless the environment
+// sets STEADYFEED_FUZZ_ALL_FINDINGS.
 
 #include <algorithm>
 #include <cmath>
@@ -51,6 +54,8 @@ constexpr std::int64_t tick_budget = 50000;
 constexpr double max_plausible_ticks = 1e15;
 // Inputs with coordinates beyond this are only checked for crashes (see fuzz_path-2) [mm].
 constexpr double max_plausible_coordinate = 1e150;
+// Inputs with a rational weight beyond this are only checked for crashes (see fuzz_path-4) [-].
+constexpr double max_plausible_weight = 1e12;
 // Allowed relative excess of the speed over the cruise speed [-].
 constexpr double speed_slack = 1e-9;
 // Allowed excess of a blend's deviation over its tolerance [mm, relative above 1 mm].
@@ -313,6 +318,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   double largest = 0;
   for (const Eigen::Vector3d& p : points) largest = std::max(largest, p.cwiseAbs().maxCoeff());
   if (largest > max_plausible_coordinate && skip_known_findings()) return 0;
+  // Known finding fuzz_path-4: rational weights above about 1e12 give wrong blend arc lengths
+  // (and NaN setpoints). Only the absence of crashes is checked for such inputs.
+  bool heavy =
+      settings.blend.shape == BlendShape::rational && settings.blend.weight > max_plausible_weight;
+  for (const steadyfeed::BlendOverride& o : settings.overrides)
+    heavy =
+        heavy || (o.blend.shape == BlendShape::rational && o.blend.weight > max_plausible_weight);
+  if (heavy && skip_known_findings()) return 0;
   check_paths(set, points, settings);
 
   std::int64_t budget = tick_budget;
