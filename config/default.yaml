@@ -70,7 +70,7 @@ planner:
     #   delta: distance from the corner along each edge where the blend starts [mm], > 0;
     #   tolerance: largest distance between the blend and the corner point [mm], > 0.
     tolerance: 0.05
-    # Middle weight of a rational blend [-], >= 0 (1 is a parabola).
+    # Middle weight of a rational blend [-], 0 to 1e6 (1 is a parabola; larger hugs the corner).
     weight: 2
 
 # G-code reading.

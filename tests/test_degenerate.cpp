@@ -109,14 +109,25 @@ TEST(Degenerate, DeltaLargerThanEveryEdgeIsCapped) {
 }
 
 TEST(Degenerate, RationalWeightZeroAndHuge) {
-  for (double w : {0.0, 1e12}) {
+  for (double w : {0.0, 1e6}) {
     const PathSet set = build_paths({{0, 0, 0}, {10, 0, 0}, {10, 10, 0}},
                                     blend(BlendShape::rational, BlendSizing::delta, 1, w));
     const CornerReport& c = set.runs[0].corners()[0];
-    // Deviation delta sin(theta/2) / (1 + w): the chord for w = 0, the corner itself for 1e12.
+    // Deviation delta sin(theta/2) / (1 + w): the chord for w = 0, nearly the corner for 1e6.
     EXPECT_NEAR(c.deviation, std::sin(M_PI / 4) / (1 + w), 1e-12);
-    EXPECT_TRUE(std::isfinite(set.runs[0].length()));
+    // Between the chord (sqrt 2) and the two half-edges (2).
+    EXPECT_GE(set.runs[0].segment(1).length, std::sqrt(2.0) - 1e-12);
+    EXPECT_LE(set.runs[0].segment(1).length, 2.0 + 1e-12);
     expect_steps_cleanly(set, motion);
+  }
+  // 1e12 is beyond what can be followed or measured: a clean configuration error.
+  try {
+    build_paths({{0, 0, 0}, {10, 0, 0}, {10, 10, 0}},
+                blend(BlendShape::rational, BlendSizing::delta, 1, 1e12));
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::config);
+    EXPECT_NE(std::string(e.what()).find("weight"), std::string::npos);
   }
 }
 

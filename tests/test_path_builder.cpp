@@ -257,7 +257,7 @@ TEST(PathBuilder, NeverNaNOnAwkwardInput) {
       if (k % 5 == 0) pts.push_back(pts.back());  // duplicates
     }
     PathSettings settings;
-    settings.blend = {static_cast<BlendShape>(trial % 3), BlendSizing::tolerance, 1e-3, 1e12};
+    settings.blend = {static_cast<BlendShape>(trial % 3), BlendSizing::tolerance, 1e-3, 1e6};
     const PathSet set = build_paths(pts, settings);
     for (const Path& run : set.runs) {
       ASSERT_TRUE(std::isfinite(run.length()));

@@ -34,7 +34,7 @@ struct BlendSettings {
   BlendShape shape = BlendShape::parabola;  // blend geometry
   BlendSizing sizing = BlendSizing::delta;  // meaning of `size`
   double size = 1.0;                        // delta or tolerance [mm], > 0
-  double weight = 2.0;                      // middle weight for BlendShape::rational [-], >= 0
+  double weight = 2.0;                      // middle weight for BlendShape::rational, 0..1e6 [-]
 };
 
 // A per-vertex exception to the global blend settings (the paper's "different accuracies at
@@ -43,6 +43,11 @@ struct BlendOverride {
   std::size_t vertex = 0;  // index in the caller's point list
   BlendSettings blend;     // settings for that vertex
 };
+
+// Largest accepted rational blend weight [-]. Beyond it the blend lies within 1e-6 of the sharp
+// corner, which no constant-speed motion can follow, and its speed is concentrated in parameter
+// intervals narrower than the arc-length table can resolve (found by fuzz_path).
+inline constexpr double max_blend_weight = 1e6;
 
 // Largest accepted coordinate magnitude [mm] (1000 km): keeps every length finite.
 inline constexpr double max_coordinate = 1e9;
@@ -114,9 +119,9 @@ inline void check_blend_settings(const BlendSettings& b, const std::string& wher
   if (!(std::isfinite(b.size) && b.size > 0))
     throw Error(ErrorKind::config, where + ": blend size must be a positive number of mm, got " +
                                        std::to_string(b.size));
-  if (b.shape == BlendShape::rational && !(std::isfinite(b.weight) && b.weight >= 0))
-    throw Error(ErrorKind::config,
-                where + ": rational blend weight must be >= 0, got " + std::to_string(b.weight));
+  if (b.shape == BlendShape::rational && !(b.weight >= 0 && b.weight <= max_blend_weight))
+    throw Error(ErrorKind::config, where + ": rational blend weight must be in [0, 1e6], got " +
+                                       std::to_string(b.weight));
 }
 
 }  // namespace detail
