@@ -276,6 +276,47 @@ TEST(Cli, PointList) {
   EXPECT_EQ(rows.back()[4], 1.0);
 }
 
+// Faults a controller's host must never mistake for a complete output: each ends with a message
+// and a non-zero exit code, and leaves no setpoint file behind.
+TEST(Cli, HostileInputsFailCleanly) {
+  const fs::path dir = scratch();
+  // A slicer file cut in the middle of a word ("G1 X" with no number).
+  const std::string text =
+      read_file(fs::path(STEADYFEED_CORPUS_DIR) / "slicer/gcode-preview/benchy.gcode");
+  const std::size_t cut = text.find("G1 X", text.size() / 3);
+  ASSERT_NE(cut, std::string::npos);
+  {
+    std::ofstream out(dir / "truncated.gcode", std::ios::binary);
+    out << text.substr(0, cut + 4);
+  }
+  const Result truncated =
+      run("'" + (dir / "truncated.gcode").string() + "' -o '" + (dir / "tr.csv").string() + "'");
+  EXPECT_EQ(truncated.code, 3) << truncated.err;
+  EXPECT_NE(truncated.err.find("truncated.gcode:"), std::string::npos) << truncated.err;
+  EXPECT_FALSE(fs::exists(dir / "tr.csv"));
+  // Binary garbage.
+  {
+    std::ofstream out(dir / "garbage.gcode", std::ios::binary);
+    std::uint32_t x = 12345;
+    for (int i = 0; i < 4096; ++i) {
+      x = x * 1664525u + 1013904223u;
+      out.put(static_cast<char>(x >> 24));
+    }
+  }
+  const Result garbage =
+      run("'" + (dir / "garbage.gcode").string() + "' -o '" + (dir / "g.csv").string() + "'");
+  EXPECT_NE(garbage.code, 0);
+  EXPECT_NE(garbage.err.find("garbage.gcode"), std::string::npos) << garbage.err;
+  EXPECT_FALSE(fs::exists(dir / "g.csv"));
+  // Unreadable inputs: a file that does not exist and a directory.
+  const Result absent = run("'" + (dir / "absent.gcode").string() + "'");
+  EXPECT_NE(absent.code, 0);
+  EXPECT_NE(absent.err.find("absent.gcode"), std::string::npos) << absent.err;
+  const Result directory = run("'" + dir.string() + "' -o '" + (dir / "d.csv").string() + "'");
+  EXPECT_NE(directory.code, 0);
+  EXPECT_FALSE(directory.err.empty());
+}
+
 TEST(Cli, ExitCodes) {
   const fs::path dir = scratch();
   EXPECT_EQ(run("--no-such-option demo:paper-circle").code, 2);
