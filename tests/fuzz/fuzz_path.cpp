@@ -14,8 +14,8 @@
 // does not start and end where the polyline does; a tolerance blend whose reported or measured
 // deviation exceeds its tolerance by more than 1e-9 (relative for tolerances above 1 mm; the
 // measured one also by 8 ulps of the vertex coordinates); gaps or non-finite lengths in a run.
-// Inputs of already reported findings (tests/fuzz/findings/) are skipped unless the environment
-// sets STEADYFEED_FUZZ_ALL_FINDINGS.
+// The reproducers in tests/fuzz/findings/ are rejected cleanly since the library fixes; they
+// stay as seeds for regression runs.
 
 #include <algorithm>
 #include <cmath>
@@ -50,12 +50,6 @@ using steadyfeed::PathSettings;
 constexpr std::size_t max_points = 256;
 // Most setpoints stepped per input, over all runs and both modes [count].
 constexpr std::int64_t tick_budget = 50000;
-// Tick counts beyond this are skipped (see fuzz_path-1) [count].
-constexpr double max_plausible_ticks = 1e15;
-// Inputs with coordinates beyond this are only checked for crashes (see fuzz_path-2) [mm].
-constexpr double max_plausible_coordinate = 1e150;
-// Inputs with a rational weight beyond this are only checked for crashes (see fuzz_path-4) [-].
-constexpr double max_plausible_weight = 1e12;
 // Allowed relative excess of the speed over the cruise speed [-].
 constexpr double speed_slack = 1e-9;
 // Allowed excess of a blend's deviation over its tolerance [mm, relative above 1 mm].
@@ -68,13 +62,6 @@ constexpr double tolerance_slack = 1e-9;
 
 void require(bool ok, const char* what) {
   if (!ok) finding(what);
-}
-
-// Inputs that hit an already reported finding are skipped unless STEADYFEED_FUZZ_ALL_FINDINGS is
-// set (then the reproducers in tests/fuzz/findings/ trap again).
-bool skip_known_findings() {
-  static const bool skip = std::getenv("STEADYFEED_FUZZ_ALL_FINDINGS") == nullptr;
-  return skip;
 }
 
 // Reads the input front to back; past the end every byte is 0.
@@ -179,11 +166,7 @@ void step_run(const Path& path, const steadyfeed::MotionSettings& motion,
   } catch (const steadyfeed::Error&) {
     return;  // rejected cleanly
   }
-  // Known finding fuzz_path-1: a run of more ticks than an int64 holds is not rejected and its
-  // tick count wraps. Such runs would exceed the budget anyway; skip them so fuzzing goes on.
-  const double length = path.length(), v = motion.speed, a = motion.acceleration;
-  const double ticks_bound = (length / v + v / a + 2 * std::sqrt(length / a)) / motion.servo_period;
-  if (skip_known_findings() && !(ticks_bound < max_plausible_ticks)) return;
+  const double length = path.length();
   if (count < 2)
     finding("setpoint_count() = " + std::to_string(count) + " < 2 for a run of length " +
             std::to_string(length));
@@ -313,19 +296,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (...) {
     finding("build_paths threw a non-std exception");
   }
-  // Known finding fuzz_path-2: an edge longer than about 1e154 mm overflows its norm, giving
-  // infinite lengths and NaN segments. Only the absence of crashes is checked for such inputs.
-  double largest = 0;
-  for (const Eigen::Vector3d& p : points) largest = std::max(largest, p.cwiseAbs().maxCoeff());
-  if (largest > max_plausible_coordinate && skip_known_findings()) return 0;
-  // Known finding fuzz_path-4: rational weights above about 1e12 give wrong blend arc lengths
-  // (and NaN setpoints). Only the absence of crashes is checked for such inputs.
-  bool heavy =
-      settings.blend.shape == BlendShape::rational && settings.blend.weight > max_plausible_weight;
-  for (const steadyfeed::BlendOverride& o : settings.overrides)
-    heavy =
-        heavy || (o.blend.shape == BlendShape::rational && o.blend.weight > max_plausible_weight);
-  if (heavy && skip_known_findings()) return 0;
   check_paths(set, points, settings);
 
   std::int64_t budget = tick_budget;
