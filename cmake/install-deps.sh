@@ -6,7 +6,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libyaml-cpp-dev libfmt-dev libgtest-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev liborocos-kdl-dev
-  librsvg2-bin clang libclang-rt-14-dev clang-format
+  librsvg2-bin zlib1g-dev python3 clang libclang-rt-14-dev clang-format
 )
 missing=()
 for p in "${packages[@]}"; do
