@@ -110,8 +110,6 @@ struct Segment {
   QuadraticBezier<3, Scalar> as_parabola() const noexcept {
     return QuadraticBezier<3, Scalar>(p0, p1, p2);
   }
-  // Parametric speed |d point / du| [mm].
-  Scalar speed(Scalar u) const noexcept { return jet(u).first.norm(); }
 };
 
 }  // namespace steadyfeed
