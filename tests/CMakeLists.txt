@@ -14,7 +14,7 @@ function(steadyfeed_add_test name)
 endfunction()
 
 steadyfeed_add_test(test_segments SOURCES test_bezier.cpp test_rational_bezier.cpp
-                                          test_arc_length.cpp)
+                                          test_arc_length.cpp test_arc_length_inverse.cpp)
 steadyfeed_add_test(test_gcode SOURCES test_gcode.cpp test_gcode_corpus.cpp)
 steadyfeed_add_test(test_config SOURCES test_config.cpp)
 steadyfeed_add_test(test_path SOURCES test_path_builder.cpp)

@@ -159,6 +159,14 @@ class LinearDelta {
       min_h2_[i] = min_h * min_h;
       offset_[i] = geometry.carriage_offset[i];
     }
+    for (int lane = 0; lane < 4; ++lane) {
+      const int i = lane < 3 ? lane : 0;
+      lanes_x_[lane] = x_[i];
+      lanes_y_[lane] = y_[i];
+      lanes_arm2_[lane] = arm2_[i];
+      lanes_min_h2_[lane] = min_h2_[i];
+      lanes_offset_[lane] = offset_[i];
+    }
   }
 
   // "tower A", "tower B", "tower C" for messages.
@@ -250,23 +258,30 @@ class LinearDelta {
   }
 
   // The per-tick call: q [mm], qd [mm/s] and qdd [mm/s^2] from p [mm], v [mm/s], a [mm/s^2],
-  // one square root and one division per tower.
+  // one square root and one division per tower. The towers run side by side in four vector
+  // lanes (the fourth repeats tower A), so roots and divisions go two at a time, and all
+  // limits are checked with one test; only a broken limit takes the tower-by-tower path.
   KinematicsStatus joint_state(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
                                const Eigen::Vector3d& a, JointState& out) const noexcept {
-    KinematicsStatus status = KinematicsStatus::ok;
+    using Lanes = Eigen::Array4d;
     const double v2 = v.x() * v.x() + v.y() * v.y();
-    for (int i = 0; i < 3; ++i) {
-      const double dx = p.x() - x_[i], dy = p.y() - y_[i];
-      const double h2 = arm2_[i] - dx * dx - dy * dy;
-      const double h = std::sqrt(clamp_h2(h2));
-      const double inv_h = 1.0 / h;
-      const double lin = (dx * v.x() + dy * v.y()) * inv_h;  // -dh/dt
-      out.position(i) = p.z() + h + offset_[i];
-      out.velocity(i) = v.z() - lin;
-      out.acceleration(i) = a.z() - (v2 + dx * a.x() + dy * a.y() + lin * lin) * inv_h;
-      if (status == KinematicsStatus::ok) status = tower_status(i, h2, out.position(i));
-    }
-    return status;
+    const Lanes dx = p.x() - lanes_x_, dy = p.y() - lanes_y_;
+    const Lanes h2 = lanes_arm2_ - dx * dx - dy * dy;
+    // Inside the workspace h2 >= min_h2 > 0, where no clamp is needed; 1/h as h / h2 lets the
+    // root and the division run at the same time rather than one after the other.
+    const Lanes h = h2.sqrt();
+    const Lanes inv_h = h / h2;
+    const Lanes lin = (dx * v.x() + dy * v.y()) * inv_h;  // -dh/dt
+    const Lanes q = p.z() + h + lanes_offset_;
+    // min_h2_ >= height_floor^2 > 0, so this also rules out an unreachable arm and NaN.
+    if (!(h2 >= lanes_min_h2_ && q >= geometry_.carriage_min && q <= geometry_.carriage_max).all())
+      return joint_state_by_tower(p, v, a, out);
+    const Lanes qd = v.z() - lin;
+    const Lanes qdd = a.z() - (v2 + dx * a.x() + dy * a.y() + lin * lin) * inv_h;
+    out.position = q.head<3>().matrix();
+    out.velocity = qd.head<3>().matrix();
+    out.acceleration = qdd.head<3>().matrix();
+    return KinematicsStatus::ok;
   }
 
   // Feasibility-scan terms at p [mm] for unit tangent t and curvature vector k [1/mm]: jt = J t
@@ -285,6 +300,26 @@ class LinearDelta {
   }
 
  private:
+  // joint_state() one tower at a time with h2 clamped (NaN-safe), so that outputs stay finite
+  // for finite input anywhere; reports the first limit broken, towers in order A, B, C.
+  KinematicsStatus joint_state_by_tower(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
+                                        const Eigen::Vector3d& a, JointState& out) const noexcept {
+    KinematicsStatus status = KinematicsStatus::ok;
+    const double v2 = v.x() * v.x() + v.y() * v.y();
+    for (int i = 0; i < 3; ++i) {
+      const double dx = p.x() - x_[i], dy = p.y() - y_[i];
+      const double h2 = arm2_[i] - dx * dx - dy * dy;
+      const double h = std::sqrt(clamp_h2(h2));
+      const double inv_h = 1.0 / h;
+      const double lin = (dx * v.x() + dy * v.y()) * inv_h;  // -dh/dt
+      out.position(i) = p.z() + h + offset_[i];
+      out.velocity(i) = v.z() - lin;
+      out.acceleration(i) = a.z() - (v2 + dx * a.x() + dy * a.y() + lin * lin) * inv_h;
+      if (status == KinematicsStatus::ok) status = tower_status(i, h2, out.position(i));
+    }
+    return status;
+  }
+
   // NaN-safe clamp: a NaN h2 also becomes the floor, so h never is NaN.
   static double clamp_h2(double h2) noexcept {
     constexpr double floor2 = height_floor * height_floor;
@@ -301,6 +336,8 @@ class LinearDelta {
 
   LinearDeltaGeometry geometry_;
   std::array<double, 3> x_{}, y_{}, arm_{}, arm2_{}, min_h2_{}, offset_{};
+  // The same per tower in four lanes for joint_state(); lane 3 repeats tower A.
+  Eigen::Array4d lanes_x_, lanes_y_, lanes_arm2_, lanes_min_h2_, lanes_offset_;
 };
 
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "steadyfeed/arc_length.hpp"
+#include "steadyfeed/arc_length_inverse.hpp"
 #include "steadyfeed/arc_length_table.hpp"
 #include "steadyfeed/segment.hpp"
 
@@ -68,6 +69,7 @@ class BasicPath {
         break;
       case SegmentKind::parabola:
         parabolas_.emplace_back(segment.local_parabola());
+        inverses_.emplace_back();
         segment.table = static_cast<std::int32_t>(parabolas_.size() - 1);
         segment.length = parabolas_.back()(Scalar(1));
         break;
@@ -81,6 +83,7 @@ class BasicPath {
     }
     length_ += segment.length;
     segments_.push_back(segment);
+    if (segment.kind == SegmentKind::parabola) fit_inverse(segments_.size() - 1);
   }
 
   // Adds a corner record and returns its index (for Segment::corner).
@@ -134,18 +137,23 @@ class BasicPath {
     }
   }
 
-  // Parameter u in segment i whose arc length from the segment start is `s_local` [mm], by a
-  // safeguarded Newton iteration from `guess`: at most max_newton_steps steps, each kept inside
-  // a bracket that is bisected when the step would leave it. Each step adds the second-order
-  // (Chebyshev) correction -f'' dN^2 / (2 f'), f' = |b'|, f'' = b'.b''/|b'|, so that its error is
-  // of order (f''/f')^2 dN^3; once that bound is below rounding the step is taken without a
-  // further arc-length evaluation. Exact for lines.
+  // Parameter u in segment i whose arc length from the segment start is `s_local` [mm]. Flat
+  // parabolic blends answer from their fitted inverse (see ArcLengthInverse, has_inverse());
+  // every other blend by a safeguarded Newton iteration from `guess`: at most max_newton_steps
+  // steps, each kept inside a bracket that is bisected when the step would leave it. Each step adds
+  // the second-order (Chebyshev) correction -f'' dN^2 / (2 f'), f' = |b'|, f'' = b'.b''/|b'|, so
+  // that its error is of order (f''/f')^2 dN^3; once that bound is below rounding the step is taken
+  // without a further arc-length evaluation. Exact for lines.
   Scalar parameter_at(std::size_t i, Scalar s_local, Scalar guess) const noexcept {
     const Segment<Scalar>& seg = segments_[i];
     if (!(seg.length > Scalar(0))) return Scalar(0);
     if (s_local <= Scalar(0)) return Scalar(0);
     if (s_local >= seg.length) return Scalar(1);
     if (seg.kind == SegmentKind::line) return s_local / seg.length;
+    if (seg.kind == SegmentKind::parabola) {
+      const auto& inverse = inverses_[static_cast<std::size_t>(seg.table)];
+      if (inverse.valid()) return inverse(s_local);
+    }
     const Scalar tolerance =
         Scalar(4) * std::numeric_limits<Scalar>::epsilon() * std::max(seg.length, Scalar(1));
     Scalar lo = 0, hi = 1;
@@ -172,6 +180,14 @@ class BasicPath {
       if (left <= tolerance) break;
     }
     return u;
+  }
+
+  // True when segment i answers parameter_at() from a fitted polynomial, without arc-length
+  // evaluations and whatever the guess.
+  bool has_inverse(std::size_t i) const noexcept {
+    const Segment<Scalar>& seg = segments_[i];
+    return seg.kind == SegmentKind::parabola &&
+           inverses_[static_cast<std::size_t>(seg.table)].valid();
   }
 
   // Index of the segment containing arc length s [mm], searching forward from `from`: a few
@@ -227,9 +243,19 @@ class BasicPath {
   }
 
  private:
+  // Fits u(s) of parabola segment i when it is flat enough (planning time).
+  void fit_inverse(std::size_t i) {
+    const Segment<Scalar>& seg = segments_[i];
+    const auto table = static_cast<std::size_t>(seg.table);
+    const auto& arc = parabolas_[table];
+    inverses_[table] = ArcLengthInverse<Scalar>::fit(seg.local_parabola(), seg.length,
+                                                     [&](Scalar u) { return arc(u); });
+  }
+
   std::vector<Segment<Scalar>> segments_;
   std::vector<ArcLengthTable<Scalar, table_panels>> tables_;  // rational blends
   std::vector<QuadraticArcLength<3, Scalar>> parabolas_;      // parabolic blends
+  std::vector<ArcLengthInverse<Scalar>> inverses_;            // their u(s), when flat enough
   std::vector<CornerReport> corners_;
   Scalar length_ = 0;
 };

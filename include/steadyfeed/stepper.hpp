@@ -16,7 +16,7 @@ namespace steadyfeed {
 // How the curve parameter is advanced.
 enum class StepperMode : std::uint8_t {
   taylor,  // the paper's second-order Taylor update (eq. 4-5) with segment hand-over (eq. 11-13)
-  exact,   // arc length from the closed-form profile, u from s by safeguarded Newton
+  exact,   // u from the arc length s(t) of the profile: fitted inverse or safeguarded Newton
 };
 
 // What step() reports (0 working, 1 finished, as Ruckig numbers its results).
@@ -159,9 +159,10 @@ class BasicStepper {
   }
 #endif
 
-  // Exact mode: find the segment holding s, then u by Newton from the second-order Taylor
-  // prediction out of the previous tick's state (eq. 4 in arc length), which is close enough
-  // that one Newton step usually lands within rounding.
+  // Exact mode: find the segment holding s, then u: on a line directly, on a flat blend from
+  // its fitted inverse u(s), otherwise by Newton from the second-order Taylor prediction out
+  // of the previous tick's state (eq. 4 in arc length), which is close enough that one Newton
+  // step usually lands within rounding.
   void locate_exact(Scalar s) noexcept {
     const std::size_t i = path_->find_segment(s, segment_);
     const auto& seg = path_->segment(i);
@@ -238,14 +239,36 @@ class BasicStepper {
     return Scalar(2) * rest / (inv + std::sqrt(disc));
   }
 
+  // `st` by value: by reference GCC keeps it in memory and reloads speed and acceleration as
+  // one pair after two single stores, a store-forwarding stall that cost 5 ns a tick.
   void write(Setpoint& out, std::int64_t k,
-             const typename TrapezoidProfile<Scalar>::State& st) noexcept {
+             const typename TrapezoidProfile<Scalar>::State st) noexcept {
     const auto& seg = path_->segment(segment_);
+    if (seg.kind == SegmentKind::line && mode_ == StepperMode::exact) {
+      // The edge's direction is the tangent and the curvature is zero: no square root needed.
+      speed_ = seg.length;
+      curl_ = 0;
+      out.tick = k;
+      out.t = static_cast<Scalar>(k) * profile_.period();
+      out.segment = segment_;
+      out.u = u_;
+      out.position = (Scalar(1) - u_) * seg.p0 + u_ * seg.p2;
+      out.speed = st.v;
+      out.tangential_acceleration = st.a;
+      out.s = st.s;
+      out.velocity = st.v * seg.direction;
+      out.acceleration = st.a * seg.direction;
+      return;
+    }
     const auto jet = seg.jet(u_);
     const Scalar speed = jet.first.norm();
-    // Kept for the next tick's prediction: |b'| and (b'.b'')/|b'|^4 at u.
-    speed_ = speed;
-    curl_ = speed > Scalar(0) ? jet.first.dot(jet.second) / (speed * speed * speed * speed) : 0;
+    const Scalar inv = speed > Scalar(0) ? Scalar(1) / speed : Scalar(0);
+    // Kept for the next tick's prediction, |b'| and (b'.b'')/|b'|^4 at u, only where it is
+    // used: a blend whose u comes from Newton.
+    if (mode_ == StepperMode::exact && !path_->has_inverse(segment_)) {
+      speed_ = speed;
+      curl_ = jet.first.dot(jet.second) * (inv * inv) * (inv * inv);
+    }
     out.tick = k;
     out.t = static_cast<Scalar>(k) * profile_.period();
     out.segment = segment_;
@@ -255,9 +278,9 @@ class BasicStepper {
     out.tangential_acceleration = st.a;
     out.s = mode_ == StepperMode::exact ? st.s : seg.start + path_->arc_length(segment_, u_);
     if (speed > Scalar(0)) {
-      const Vector tangent = jet.first / speed;
+      const Vector tangent = jet.first * inv;
       // Curvature vector: the part of b'' normal to the tangent, over |b'|^2.
-      const Vector curvature = (jet.second - jet.second.dot(tangent) * tangent) / (speed * speed);
+      const Vector curvature = (jet.second - jet.second.dot(tangent) * tangent) * (inv * inv);
       out.velocity = st.v * tangent;
       out.acceleration = st.a * tangent + st.v * st.v * curvature;
     } else {

@@ -1,0 +1,226 @@
+#pragma once
+// u(s) of a flat quadratic blend as one polynomial in s, fitted at planning time by Chebyshev
+// interpolation and verified against the arc length, so that the exact stepper finds u from s
+// with a fixed handful of multiply-adds instead of an arc-length solve (which costs an asinh or
+// a Gauss rule per Newton step and chains each tick onto the previous one).
+//
+// Why it works only for flat blends: u(s) inherits the square-root branch points of the
+// speed |b'(u)| = 2 sqrt(a (u - u0)^2 + m) at u0 +- i sqrt(m / a). Chebyshev interpolation with
+// n terms converges like rho^(-n), rho the Bernstein ellipse through the nearest branch point,
+// so a corner turning less than about 25 degrees reaches rounding with 16 terms and a sharper
+// one would need far more. Sharp blends keep the Newton solve (BasicPath::parameter_at).
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <complex>
+#include <cstddef>
+#include <limits>
+
+#include <Eigen/Core>
+
+#include "steadyfeed/bezier.hpp"
+
+namespace steadyfeed {
+
+// The inverse u(s) of one blend's arc length on [0, length], as a polynomial with at most
+// max_terms coefficients, or nothing (valid() false) when no such polynomial meets the
+// tolerance. Evaluation is noexcept, allocation-free and costs the same for every s.
+template <typename Scalar = double>
+class ArcLengthInverse {
+ public:
+  // Most polynomial terms a fit may use; evaluation always costs this many.
+  static constexpr int max_terms = 16;
+  // Largest allowed |s(u(s)) - s| at the check points, in units of eps * max(length, 1 mm).
+  static constexpr int tolerance_eps = 32;
+  // Newton steps a fit may take per node before it gives up.
+  static constexpr int max_newton_steps = 10;
+
+  // No fit.
+  ArcLengthInverse() noexcept = default;
+
+  // Fits u(s) for the quadratic Bezier `curve` (any translation) of total arc length `length`
+  // [mm], with `arc(u)` its arc length from 0 to u [mm]. The nodes come from the speed alone
+  // (a square root each): the speed's interpolant is integrated into a polynomial s(u), which
+  // is inverted at the nodes by Newton; `arc` then checks the result at three points.
+  // Planning time: about half a microsecond.
+  template <typename Arc>
+  static ArcLengthInverse fit(const QuadraticBezier<3, Scalar>& curve, Scalar length,
+                              const Arc& arc) {
+    ArcLengthInverse out;
+    if (!(length > Scalar(0)) || !std::isfinite(static_cast<double>(length))) return out;
+    const int terms = terms_needed(curve);
+    if (terms > max_terms) return out;
+    out.scale_ = Scalar(2) / length;
+
+    // s(t) for u = (t + 1) / 2, t in [-1, 1], as a polynomial: the speed's interpolant (which
+    // converges as fast as u(s), having the same branch points), integrated term by term.
+    const Eigen::Vector3d a_vec =
+        (curve.control_point(1) - curve.control_point(0)).template cast<double>();
+    const Eigen::Vector3d b_vec =
+        (curve.control_point(0) - Scalar(2) * curve.control_point(1) + curve.control_point(2))
+            .template cast<double>();
+    const Work& x = chebyshev_points(terms);
+    Work speed{}, s_poly{};
+    for (int j = 0; j < terms; ++j) speed[j] = 2 * (a_vec + (x[j] + 1) / 2 * b_vec).norm();
+    const Work speed_poly = interpolate(speed, terms);
+    for (int k = 0; k < terms; ++k) {
+      // (1/2) integral from -1 to t of t^k = (t^(k+1) - (-1)^(k+1)) / (2 (k + 1)).
+      s_poly[k + 1] = speed_poly[k] / (2.0 * (k + 1));
+      s_poly[0] -= speed_poly[k] / (2.0 * (k + 1)) * ((k % 2 == 0) ? -1.0 : 1.0);
+    }
+
+    // u at the Chebyshev points x_j of s = (x + 1) length / 2: Newton on the s polynomial from
+    // t = x_j, which converges from there because s(t) is monotone and convex or concave
+    // (the speed varies by no more than the ratio of the blend's legs). All nodes sit in one
+    // fixed-size array (unused lanes repeat the last node), evaluated together in vector
+    // registers.
+    using Nodes = Eigen::Array<double, max_terms, 1>;
+    Nodes t, target;
+    for (int j = 0; j < max_terms; ++j) t[j] = x[std::min(j, terms - 1)];
+    target = (t + 1) / 2 * static_cast<double>(length);
+    bool converged = false;
+    for (int iteration = 0; iteration < max_newton_steps && !converged; ++iteration) {
+      Nodes value = Nodes::Constant(s_poly[terms]), slope = Nodes::Zero();
+      for (int k = terms - 1; k >= 0; --k) {
+        slope = slope * t + value;  // derivative by the same Horner pass
+        value = value * t + s_poly[k];
+      }
+      const Nodes step = (value - target) / slope;
+      t -= step;
+      // Quadratic convergence: after a step this small the error is far below rounding.
+      converged = step.abs().maxCoeff() <= 1e-9;
+    }
+    if (!converged) return out;  // leave this blend to the path's Newton solve
+    Work u{};
+    for (int j = 0; j < terms; ++j) u[j] = (t[j] + 1) / 2;
+    const Work coef = interpolate(u, terms);
+    for (int i = 0; i < max_terms; ++i) out.coef_[i] = static_cast<Scalar>(coef[i]);
+
+    // Verified against the arc length itself. The interpolation error is close to a multiple of
+    // the first omitted Chebyshev polynomial, largest at the ends x = +-1, which are checked
+    // with a point between nodes.
+    const Scalar tolerance = Scalar(tolerance_eps) * std::numeric_limits<Scalar>::epsilon() *
+                             std::max(length, Scalar(1));
+    for (const double xc : {-1.0, 0.03, 1.0}) {
+      const Scalar s = static_cast<Scalar>((xc + 1) / 2) * length;
+      const Scalar err = arc(out.evaluate(static_cast<Scalar>(xc))) - s;
+      if (!(std::fabs(err) <= tolerance)) return ArcLengthInverse{};
+    }
+    out.terms_ = terms;
+    return out;
+  }
+
+  // True when a fit was made and met the tolerance.
+  bool valid() const noexcept { return terms_ > 0; }
+  // Number of polynomial terms used (0 without a fit).
+  int terms() const noexcept { return terms_; }
+
+  // u [-] at arc length s [mm] from the blend's start, clamped to [0, 1].
+  Scalar operator()(Scalar s) const noexcept {
+    const Scalar u = evaluate(s * scale_ - Scalar(1));
+    return std::min(std::max(u, Scalar(0)), Scalar(1));
+  }
+
+  // Terms a fit to rounding needs for `curve`, from the Bernstein ellipse through the nearest
+  // branch point of its speed (max_terms + 1 when more than max_terms would be needed).
+  static int terms_needed(const QuadraticBezier<3, Scalar>& curve) noexcept {
+    const Eigen::Vector3d a_vec =
+        (curve.control_point(1) - curve.control_point(0)).template cast<double>();
+    const Eigen::Vector3d b_vec =
+        (curve.control_point(0) - Scalar(2) * curve.control_point(1) + curve.control_point(2))
+            .template cast<double>();
+    const double a = b_vec.squaredNorm(), c = a_vec.squaredNorm();
+    if (!(c > 0)) return max_terms + 1;
+    if (!(a > 0)) return 3;  // constant speed: u(s) is linear
+    const double u0 = -a_vec.dot(b_vec) / a;
+    const double q = std::sqrt((a_vec + u0 * b_vec).squaredNorm() / a);
+    // Branch point mapped to x in [-1, 1]; rho = |z + sqrt(z - 1) sqrt(z + 1)|, which is at
+    // most |z| + sqrt(|z|^2 + 1): that bound turns sharp corners away without complex math.
+    const double rounding = -std::log(tolerance_eps * std::numeric_limits<Scalar>::epsilon());
+    const double z2 = (2 * u0 - 1) * (2 * u0 - 1) + 4 * q * q;
+    if (!(std::log(std::sqrt(z2) + std::sqrt(z2 + 1)) * (max_terms - 1) >= rounding))
+      return max_terms + 1;
+    const std::complex<double> z(2 * u0 - 1, 2 * q);
+    const double rho = std::abs(z + std::sqrt(z - 1.0) * std::sqrt(z + 1.0));
+    if (!(rho > 1.0)) return max_terms + 1;
+    const double n = std::ceil(rounding / std::log(rho)) + 1;
+    if (!(n <= max_terms)) return max_terms + 1;
+    return std::max(3, static_cast<int>(n));
+  }
+
+ private:
+  // Planning-time scratch: coefficients or samples, with room for the s(t) polynomial.
+  using Work = std::array<double, max_terms + 1>;
+
+  // The n Chebyshev points cos(pi (j + 1/2) / n), j < n, tabulated once for every n.
+  static const Work& chebyshev_points(int n) {
+    static const auto table = [] {
+      std::array<Work, max_terms + 1> t{};
+      const double pi = std::acos(-1.0);
+      for (int m = 1; m <= max_terms; ++m)
+        for (int j = 0; j < m; ++j) t[m][j] = std::cos(pi * (j + 0.5) / m);
+      return t;
+    }();
+    return table[n];
+  }
+
+  // Monomial coefficients of the polynomial through samples f_j at the n Chebyshev points. The
+  // samples go to Chebyshev coefficients c_k = 2/n sum_j f_j T_k(x_j) (c_0 halved), entries at
+  // most 1, and those to monomials through T_k's coefficients, which grow like 2^k but meet
+  // coefficients c_k that fall off faster for any series that has converged; both tables are
+  // made once.
+  static Work interpolate(const Work& f, int n) {
+    struct Tables {
+      std::array<std::array<Work, max_terms + 1>, max_terms + 1> series{};  // [n][j][k]
+      std::array<Work, max_terms + 1> chebyshev{};                          // [k][i] of T_k
+    };
+    static const Tables tables = [] {
+      Tables t;
+      for (int size = 1; size <= max_terms; ++size) {
+        const Work& x = chebyshev_points(size);
+        for (int j = 0; j < size; ++j) {
+          double t0 = 1, t1 = x[j];
+          t.series[size][j][0] = 1.0 / size;
+          for (int k = 1; k < size; ++k) {
+            t.series[size][j][k] = 2.0 * t1 / size;
+            const double t2 = 2 * x[j] * t1 - t0;
+            t0 = t1;
+            t1 = t2;
+          }
+        }
+      }
+      t.chebyshev[0][0] = 1;
+      t.chebyshev[1][1] = 1;
+      for (int k = 2; k <= max_terms; ++k)
+        for (int i = 0; i <= max_terms; ++i)
+          t.chebyshev[k][i] = (i > 0 ? 2 * t.chebyshev[k - 1][i - 1] : 0.0) - t.chebyshev[k - 2][i];
+      return t;
+    }();
+    Work cheb{}, mono{};
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) cheb[k] += tables.series[n][j][k] * f[j];
+    for (int k = n - 1; k >= 0; --k)  // small terms first
+      for (int i = 0; i <= k; ++i) mono[i] += cheb[k] * tables.chebyshev[k][i];
+    return mono;
+  }
+
+  // The polynomial at x in [-1, 1], by Estrin's scheme over all max_terms coefficients (unused
+  // ones are zero) so that the cost is fixed and the dependency chain short.
+  Scalar evaluate(Scalar x) const noexcept {
+    static_assert(max_terms == 16, "evaluate() is written out for 16 terms");
+    const Scalar x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
+    const auto& c = coef_;
+    const Scalar p01 = c[0] + c[1] * x, p23 = c[2] + c[3] * x, p45 = c[4] + c[5] * x,
+                 p67 = c[6] + c[7] * x, p89 = c[8] + c[9] * x, pab = c[10] + c[11] * x,
+                 pcd = c[12] + c[13] * x, pef = c[14] + c[15] * x;
+    const Scalar q0 = p01 + p23 * x2, q1 = p45 + p67 * x2, q2 = p89 + pab * x2, q3 = pcd + pef * x2;
+    return (q0 + q1 * x4) + (q2 + q3 * x4) * x8;
+  }
+
+  std::array<Scalar, max_terms> coef_{};  // monomial coefficients in x = s scale - 1 [-]
+  Scalar scale_ = 0;                      // 2 / length [1/mm]
+  int terms_ = 0;                         // terms used; 0 = no fit
+};
+
+}  // namespace steadyfeed

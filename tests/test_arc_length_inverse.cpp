@@ -1,0 +1,185 @@
+// The fitted inverse u(s) of flat blends against an independent long-double quadrature, and
+// the rule that sharp blends keep the Newton solve.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "reference.hpp"
+#include "steadyfeed/arc_length.hpp"
+#include "steadyfeed/arc_length_inverse.hpp"
+#include "steadyfeed/path.hpp"
+#include "stepper_fixtures.hpp"
+
+namespace {
+
+using Eigen::Vector3d;
+using steadyfeed::ArcLengthInverse;
+using steadyfeed::QuadraticArcLength;
+using steadyfeed::QuadraticBezier;
+
+// A blend turning by `angle` [rad] at `vertex`, legs `in` and `out` [mm] long, in the plane
+// spanned by the random unit vectors d0 and n (orthogonal).
+QuadraticBezier<3> corner(const Vector3d& vertex, const Vector3d& d0, const Vector3d& n,
+                          double angle, double in, double out) {
+  const Vector3d d1 = std::cos(angle) * d0 + std::sin(angle) * n;
+  return QuadraticBezier<3>(Vector3d(vertex - in * d0), vertex, Vector3d(vertex + out * d1));
+}
+
+steadyfeed::test::RefPolygon ref_polygon(const QuadraticBezier<3>& c) {
+  steadyfeed::test::RefPolygon p;
+  for (int i = 0; i < 3; ++i)
+    p.push_back({c.control_point(i).x(), c.control_point(i).y(), c.control_point(i).z()});
+  return p;
+}
+
+ArcLengthInverse<double> fit(const QuadraticBezier<3>& c) {
+  const QuadraticArcLength<3> arc(c);
+  return ArcLengthInverse<double>::fit(c, arc(1.0), [&](double u) { return arc(u); });
+}
+
+struct RandomCorners {
+  std::mt19937_64 rng{20261213};
+  std::uniform_real_distribution<double> unit{-1, 1};
+  Vector3d direction() {
+    Vector3d v;
+    do v = Vector3d(unit(rng), unit(rng), unit(rng));
+    while (v.norm() < 0.1);
+    return v.normalized();
+  }
+  // A corner of the given turning angle with legs from `shortest` to `longest` [mm], equal
+  // legs (as the path builder makes them) when `symmetric`.
+  QuadraticBezier<3> next(double angle_deg, double shortest, double longest,
+                          bool symmetric = false) {
+    const Vector3d d0 = direction();
+    Vector3d n = direction();
+    n = (n - n.dot(d0) * d0).normalized();
+    std::uniform_real_distribution<double> leg(shortest, longest);
+    const Vector3d vertex = 100 * Vector3d(unit(rng), unit(rng), unit(rng));
+    const double in = leg(rng), out = symmetric ? in : leg(rng);
+    return corner(vertex, d0, n, angle_deg * M_PI / 180, in, out);
+  }
+};
+
+// Every fit that claims validity is right to the claimed tolerance at random arc lengths and
+// at both ends, measured by adaptive Simpson in long double on the explicit Bernstein form.
+// Corners with equal legs (every parabola the path builder makes) up to 20 degrees all get a
+// fit; unequal legs put the speed's zero close outside the blend, so many of those do not.
+TEST(ArcLengthInverse, FlatBlendsMatchIndependentQuadrature) {
+  RandomCorners corners;
+  std::uniform_real_distribution<double> angle(0.2, 25.0), fraction(0, 1);
+  int fitted = 0, symmetric = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    const double deg = angle(corners.rng);
+    const double scale = std::pow(10.0, 3 * fraction(corners.rng) - 2);  // 0.01 to 10 mm
+    const bool equal_legs = trial % 2 == 0;
+    const QuadraticBezier<3> c = corners.next(deg, scale, 1.5 * scale, equal_legs);
+    const ArcLengthInverse<double> inverse = fit(c);
+    if (equal_legs && deg <= 20) {
+      ++symmetric;
+      EXPECT_TRUE(inverse.valid()) << deg << " degrees, legs ~" << scale << " mm";
+    }
+    if (!inverse.valid()) continue;
+    ++fitted;
+    const auto ref = ref_polygon(c);
+    const long double length = steadyfeed::test::bezier_length(ref, 1.0L);
+    // 64 eps, 1.4e-14 mm on a blend up to 1 mm: a speed ripple below 1e-12 at 1 mm/s and 1 ms.
+    const double tolerance =
+        64 * std::numeric_limits<double>::epsilon() * std::max(static_cast<double>(length), 1.0);
+    for (int k = 0; k <= 24; ++k) {
+      const double s = k == 0    ? 0.0
+                       : k == 24 ? static_cast<double>(length)
+                                 : static_cast<double>(length) * fraction(corners.rng);
+      const double u = inverse(s);
+      ASSERT_GE(u, 0.0);
+      ASSERT_LE(u, 1.0);
+      const long double s_back = steadyfeed::test::bezier_length(ref, u);
+      EXPECT_LE(std::fabs(static_cast<double>(s_back - s)), tolerance)
+          << deg << " degrees, s = " << s << " of " << static_cast<double>(length);
+    }
+  }
+  EXPECT_GE(fitted, symmetric);
+}
+
+// Corners sharper than about 25 degrees need more than max_terms terms: no fit, and the path
+// still answers parameter_at() by Newton to rounding.
+TEST(ArcLengthInverse, SharpCornersAreLeftToNewton) {
+  RandomCorners corners;
+  for (const double deg : {40.0, 60.0, 90.0, 135.0, 170.0}) {
+    const QuadraticBezier<3> c = corners.next(deg, 1.0, 1.5);
+    EXPECT_GT(ArcLengthInverse<double>::terms_needed(c), ArcLengthInverse<double>::max_terms)
+        << deg;
+    EXPECT_FALSE(fit(c).valid()) << deg;
+
+    steadyfeed::Path path;
+    path.append(steadyfeed::Segment<double>::blend(
+        steadyfeed::SegmentKind::parabola, c.control_point(1),
+        c.control_point(0) - c.control_point(1), c.control_point(2) - c.control_point(1), 1));
+    ASSERT_FALSE(path.has_inverse(0));
+    const auto ref = ref_polygon(c);
+    for (const double f : {0.1, 0.37, 0.5, 0.81}) {
+      const double s = f * path.length();
+      const double u = path.parameter_at(0, s, f);
+      EXPECT_NEAR(static_cast<double>(steadyfeed::test::bezier_length(ref, u)), s, 1e-13) << deg;
+    }
+  }
+}
+
+// On the 72-gon every blend (5 degrees) is fitted, and the fit agrees with bisection on the
+// library's closed-form arc length to rounding.
+TEST(ArcLengthInverse, PathUsesFitsWhereTheyExistAndAgreesWithBisection) {
+  const steadyfeed::Path path =
+      steadyfeed::test::parabola_path(steadyfeed::test::polygon_circle(72, 20), 0.45);
+  int blends = 0;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if (path.segment(i).kind != steadyfeed::SegmentKind::parabola) continue;
+    ++blends;
+    ASSERT_TRUE(path.has_inverse(i)) << i;
+    const double length = path.segment(i).length;
+    for (const double f : {0.0, 1e-9, 0.25, 0.5, 0.999, 1.0}) {
+      const double s = f * length;
+      double lo = 0, hi = 1;
+      for (int step = 0; step < 200 && hi - lo > 0; ++step) {
+        const double mid = (lo + hi) / 2;
+        if (mid <= lo || mid >= hi) break;
+        (path.arc_length(i, mid) < s ? lo : hi) = mid;
+      }
+      const double u = path.parameter_at(i, s, 0.5);
+      EXPECT_LE(std::fabs(u - (lo + hi) / 2) * path.speed(i, u), 1e-13) << i << " at " << f;
+    }
+  }
+  EXPECT_EQ(blends, 71);
+}
+
+// A float path fits in float, to float's tolerance.
+TEST(ArcLengthInverse, FloatFitsToFloatRounding) {
+  RandomCorners corners;
+  const QuadraticBezier<3> c = corners.next(4.0, 2.0, 3.0);
+  const QuadraticBezier<3, float> cf(c.control_points().cast<float>());
+  const QuadraticArcLength<3, float> arc(cf);
+  const auto inverse = ArcLengthInverse<float>::fit(cf, arc(1.0f), [&](float u) { return arc(u); });
+  ASSERT_TRUE(inverse.valid());
+  const auto ref = ref_polygon(QuadraticBezier<3>(cf.control_points().cast<double>()));
+  const double length = static_cast<double>(steadyfeed::test::bezier_length(ref, 1.0L));
+  for (const double f : {0.0, 0.2, 0.5, 0.9, 1.0}) {
+    const float u = inverse(static_cast<float>(f * length));
+    EXPECT_NEAR(static_cast<double>(steadyfeed::test::bezier_length(ref, u)), f * length,
+                64 * std::numeric_limits<float>::epsilon() * std::max(length, 1.0))
+        << f;
+  }
+}
+
+// Nothing to fit: zero or non-finite length, or a curve without extent.
+TEST(ArcLengthInverse, DegenerateInputGivesNoFit) {
+  const QuadraticBezier<3> point(Vector3d(1, 2, 3), Vector3d(1, 2, 3), Vector3d(1, 2, 3));
+  const auto arc = [](double) { return 0.0; };
+  EXPECT_FALSE(ArcLengthInverse<double>::fit(point, 0.0, arc).valid());
+  EXPECT_FALSE(ArcLengthInverse<double>::fit(point, std::nan(""), arc).valid());
+  EXPECT_FALSE(ArcLengthInverse<double>::fit(point, 1.0, arc).valid());
+  const ArcLengthInverse<double> none;
+  EXPECT_FALSE(none.valid());
+  EXPECT_EQ(none.terms(), 0);
+}
+
+}  // namespace
