@@ -22,6 +22,14 @@ char* put_double(char* p, double value) noexcept {
   return std::to_chars(p, p + 32, value).ptr;
 }
 
+// True when a and b are the same double, bit for bit (so -0 differs from 0, as in print).
+bool same_bits(double a, double b) noexcept {
+  std::uint64_t x, y;
+  std::memcpy(&x, &a, sizeof x);
+  std::memcpy(&y, &b, sizeof y);
+  return x == y;
+}
+
 void put_le64(char* p, double value) noexcept {
   std::uint64_t bits;
   std::memcpy(&bits, &value, sizeof bits);
@@ -116,12 +124,33 @@ void FileOutput::discard() noexcept {
 
 std::size_t format_csv_row(const TickRecord& r, char* out) noexcept {
   char* p = out;
-  const double values[10] = {r.t,     r.s,          r.position.x(), r.position.y(), r.position.z(),
-                             r.speed, r.joints.x(), r.joints.y(),   r.joints.z(),   r.e};
-  for (double v : values) {
+  for (const double v : {r.t, r.s}) {
     p = put_double(p, v);
     *p++ = ',';
   }
+  // x, y, z, remembered as text: on a Cartesian machine the joints are the same doubles, and
+  // copying their text is a tenth of the cost of printing them again.
+  const char* xyz[4];
+  for (int i = 0; i < 3; ++i) {
+    xyz[i] = p;
+    p = put_double(p, r.position[i]);
+    *p++ = ',';
+  }
+  xyz[3] = p;
+  p = put_double(p, r.speed);
+  *p++ = ',';
+  for (int i = 0; i < 3; ++i) {
+    if (same_bits(r.joints[i], r.position[i])) {
+      const auto size = static_cast<std::size_t>(xyz[i + 1] - xyz[i]);
+      std::memcpy(p, xyz[i], size);
+      p += size;
+    } else {
+      p = put_double(p, r.joints[i]);
+      *p++ = ',';
+    }
+  }
+  p = put_double(p, r.e);
+  *p++ = ',';
   p = std::to_chars(p, p + 24, r.run).ptr;
   *p++ = '\n';
   return static_cast<std::size_t>(p - out);
