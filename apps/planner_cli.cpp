@@ -17,6 +17,7 @@
 #include "steadyfeed/error.hpp"
 #include "steadyfeed/program.hpp"
 #include "steadyfeed/setpoint_writer.hpp"
+#include "steadyfeed/threaded_csv_writer.hpp"
 #include "svg_plot.hpp"
 
 namespace {
@@ -121,13 +122,11 @@ int main(int argc, char** argv) {
     settings.strict = strict;
 
     out.emplace(output == "-" ? FileOutput::standard_output() : FileOutput(output));
-    CsvWriter* csv = nullptr;
-    std::optional<CsvWriter> csv_writer;
+    std::optional<ThreadedCsvWriter> csv_writer;
     std::optional<BinaryWriter> bin_writer;
     TickSink* writer;
     if (config.output.format == OutputFormat::csv) {
-      csv = &csv_writer.emplace(*out);
-      writer = csv;
+      writer = &csv_writer.emplace(*out);
     } else {
       writer = &bin_writer.emplace(*out);
     }
@@ -141,6 +140,7 @@ int main(int argc, char** argv) {
     if (translate.size() == 3)
       feed.translate = Eigen::Vector3d(translate[0], translate[1], translate[2]);
     const std::optional<GcodeSummary> summary = cli::feed_input(input, kind, config, planner, feed);
+    if (csv_writer) csv_writer->finish();
     out->close();
     sink.print_warning_tail();
 

@@ -1,0 +1,120 @@
+#include "steadyfeed/threaded_csv_writer.hpp"
+
+namespace steadyfeed {
+
+ThreadedCsvWriter::ThreadedCsvWriter(ByteSink& out) : out_(&out) {
+  { CsvWriter header(out); }  // the header line, written the same way as CsvWriter's
+  for (Block& block : blocks_) {
+    block.rows.reserve(block_rows);
+    block.text.reserve(block_rows * max_csv_row);
+  }
+  worker_text_.reserve(block_rows * max_csv_row);
+  worker_ = std::thread([this] { work(); });
+}
+
+ThreadedCsvWriter::~ThreadedCsvWriter() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+    // Blocks still queued are dropped: finish() was not called, so the stream is abandoned.
+    for (Block& block : blocks_) block.queued = false;
+  }
+  changed_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+void ThreadedCsvWriter::format(const std::vector<Row>& rows, std::size_t begin, std::size_t end,
+                               std::string& text) {
+  text.resize((end - begin) * max_csv_row);  // within the reserved capacity: no allocation
+  char* p = text.data();
+  TickRecord r;
+  for (std::size_t i = begin; i < end; ++i) {
+    const Row& row = rows[i];
+    r.t = row.values[0];
+    r.s = row.values[1];
+    r.position = {row.values[2], row.values[3], row.values[4]};
+    r.speed = row.values[5];
+    r.joints = {row.values[6], row.values[7], row.values[8]};
+    r.e = row.values[9];
+    r.run = row.run;
+    p += format_csv_row(r, p);
+  }
+  text.resize(static_cast<std::size_t>(p - text.data()));
+}
+
+void ThreadedCsvWriter::on_tick(const TickRecord& r) {
+  if (finished_) throw OutputError("setpoint written after the CSV stream was finished");
+  std::vector<Row>& rows = blocks_[filling_].rows;
+  rows.push_back({{r.t, r.s, r.position.x(), r.position.y(), r.position.z(), r.speed, r.joints.x(),
+                   r.joints.y(), r.joints.z(), r.e},
+                  r.run});
+  if (rows.size() >= block_rows) submit();
+}
+
+void ThreadedCsvWriter::submit() {
+  Block& block = blocks_[filling_];
+  block.split = static_cast<std::size_t>(static_cast<double>(block.rows.size()) * caller_share);
+  format(block.rows, 0, block.split, block.text);
+  filling_ = (filling_ + 1) % depth;
+  std::unique_lock<std::mutex> lock(mutex_);
+  block.queued = true;
+  changed_.notify_all();
+  // The next block must be free: written by the worker.
+  changed_.wait(lock, [this] { return !blocks_[filling_].queued || error_; });
+  if (error_) std::rethrow_exception(error_);
+  blocks_[filling_].rows.clear();
+}
+
+void ThreadedCsvWriter::drain() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [this] {
+    if (error_) return true;
+    for (const Block& block : blocks_)
+      if (block.queued) return false;
+    return true;
+  });
+  if (error_) std::rethrow_exception(error_);
+}
+
+void ThreadedCsvWriter::finish() {
+  if (finished_) return;
+  finished_ = true;
+  if (!blocks_[filling_].rows.empty()) submit();
+  drain();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  changed_.notify_all();
+  worker_.join();
+}
+
+void ThreadedCsvWriter::work() {
+  std::size_t next = 0;  // blocks are written in the order they were filled
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    changed_.wait(lock, [&] { return stop_ || blocks_[next].queued; });
+    if (!blocks_[next].queued) return;  // stopped with nothing left to write
+    Block& block = blocks_[next];
+    lock.unlock();
+    std::exception_ptr error;
+    try {
+      format(block.rows, block.split, block.rows.size(), worker_text_);
+      out_->write(block.text.data(), block.text.size());
+      out_->write(worker_text_.data(), worker_text_.size());
+    } catch (...) {
+      error = std::current_exception();
+    }
+    lock.lock();
+    if (error) {
+      error_ = error;  // the caller rethrows it; nothing more is written
+      changed_.notify_all();
+      return;
+    }
+    block.queued = false;
+    next = (next + 1) % depth;
+    changed_.notify_all();
+  }
+}
+
+}  // namespace steadyfeed

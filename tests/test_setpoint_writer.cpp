@@ -1,0 +1,189 @@
+// The setpoint stream writers: every printed number reads back to the same double, and the
+// two-thread CSV writer produces exactly the single-thread writer's bytes and reports a failing
+// output instead of losing rows.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "steadyfeed/setpoint_writer.hpp"
+#include "steadyfeed/threaded_csv_writer.hpp"
+
+namespace {
+
+using steadyfeed::TickRecord;
+
+// Bit pattern of a double, so that -0 and 0 differ.
+std::uint64_t bits(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+// Records with values of every magnitude, signed zeros, subnormals, and joints that are either
+// the position's own doubles (a Cartesian machine) or unrelated ones (a delta).
+std::vector<TickRecord> sample_records(std::size_t count, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-30, 30);
+  auto value = [&]() -> double {
+    switch (rng() % 16) {
+      case 0:
+        return 0.0;
+      case 1:
+        return -0.0;
+      case 2:
+        return std::numeric_limits<double>::denorm_min();
+      case 3:
+        return -std::numeric_limits<double>::max();
+      default:
+        return std::ldexp(mantissa(rng), exponent(rng));
+    }
+  };
+  std::vector<TickRecord> records(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    TickRecord& r = records[i];
+    r.t = 1e-3 * static_cast<double>(i);
+    r.s = value();
+    r.position = {value(), value(), value()};
+    r.speed = value();
+    const bool cartesian = rng() % 2 == 0;
+    for (int k = 0; k < 3; ++k) {
+      // A Cartesian joint is the position's double; a -0/0 pair must still print apart.
+      if (cartesian)
+        r.joints[k] = r.position[k];
+      else if (rng() % 4 == 0)
+        r.joints[k] = r.position[k] == 0 ? -r.position[k] : value();
+      else
+        r.joints[k] = value();
+    }
+    r.e = value();
+    r.run = rng() % 3 == 0 ? std::numeric_limits<std::uint64_t>::max() : i / 100;
+  }
+  return records;
+}
+
+// The bytes CsvWriter writes for `records`.
+std::string single_thread_csv(const std::vector<TickRecord>& records) {
+  steadyfeed::MemoryOutput out;
+  steadyfeed::CsvWriter writer(out);
+  for (const TickRecord& r : records) writer.on_tick(r);
+  return out.text();
+}
+
+TEST(CsvRow, EveryFieldReadsBackToTheSameDouble) {
+  const std::vector<TickRecord> records = sample_records(20000, 1);
+  char row[steadyfeed::max_csv_row];
+  for (const TickRecord& r : records) {
+    const std::size_t size = steadyfeed::format_csv_row(r, row);
+    ASSERT_LE(size, steadyfeed::max_csv_row);
+    ASSERT_EQ(row[size - 1], '\n');
+    // Read back with the C library's parser, independent of std::to_chars.
+    const std::string line(row, size - 1);
+    std::vector<std::string> fields;
+    std::stringstream stream(line);
+    for (std::string f; std::getline(stream, f, ',');) fields.push_back(f);
+    ASSERT_EQ(fields.size(), 11u) << line;
+    const double expected[10] = {
+        r.t,     r.s,          r.position.x(), r.position.y(), r.position.z(),
+        r.speed, r.joints.x(), r.joints.y(),   r.joints.z(),   r.e};
+    for (int k = 0; k < 10; ++k)
+      ASSERT_EQ(bits(std::strtod(fields[k].c_str(), nullptr)), bits(expected[k]))
+          << "column " << steadyfeed::setpoint_columns[k] << " of " << line;
+    ASSERT_EQ(std::strtoull(fields[10].c_str(), nullptr, 10), r.run) << line;
+  }
+}
+
+// Row counts around the block size and the ring depth: empty, one, partial, exact, many.
+class ThreadedCsv : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(ThreadedCsv, WritesExactlyTheSingleThreadBytes) {
+  const std::vector<TickRecord> records = sample_records(GetParam(), 7);
+  steadyfeed::MemoryOutput out;
+  {
+    steadyfeed::ThreadedCsvWriter writer(out);
+    for (const TickRecord& r : records) writer.on_tick(r);
+    writer.finish();
+  }
+  const std::string expected = single_thread_csv(records);
+  ASSERT_EQ(out.text().size(), expected.size());
+  EXPECT_TRUE(out.text() == expected);
+}
+
+constexpr std::size_t block = steadyfeed::ThreadedCsvWriter::block_rows;
+constexpr std::size_t ring = steadyfeed::ThreadedCsvWriter::depth;
+INSTANTIATE_TEST_SUITE_P(RowCounts, ThreadedCsv,
+                         ::testing::Values(std::size_t{0}, std::size_t{1}, block - 1, block,
+                                           block + 1, ring* block, 3 * ring * block + 17));
+
+// A sink that fails once it has taken `limit` bytes, like a full disk.
+class FullDisk final : public steadyfeed::ByteSink {
+ public:
+  explicit FullDisk(std::size_t limit) : limit_(limit) {}
+  void write(const char*, std::size_t size) override {
+    if (taken_ + size > limit_) throw steadyfeed::OutputError("no space left on device");
+    taken_ += size;
+  }
+  void flush() override {}
+
+ private:
+  std::size_t limit_;
+  std::size_t taken_ = 0;
+};
+
+TEST(ThreadedCsv, AFailingWriteIsReportedNotLost) {
+  const std::vector<TickRecord> records = sample_records(10 * ring * block, 3);
+  for (const std::size_t limit : {std::size_t{100}, std::size_t{1} << 20}) {
+    FullDisk disk(limit);
+    bool thrown = false;
+    try {
+      steadyfeed::ThreadedCsvWriter writer(disk);
+      for (const TickRecord& r : records) writer.on_tick(r);
+      writer.finish();
+    } catch (const steadyfeed::OutputError& e) {
+      thrown = true;
+      EXPECT_NE(std::string(e.what()).find("no space"), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(thrown) << "limit " << limit;
+  }
+}
+
+TEST(ThreadedCsv, TheErrorSurfacesAtFinishForAShortStream) {
+  FullDisk disk(steadyfeed::max_csv_row);  // room for the header, not for a block of rows
+  steadyfeed::ThreadedCsvWriter writer(disk);
+  const std::vector<TickRecord> records = sample_records(100, 5);
+  for (const TickRecord& r : records) writer.on_tick(r);  // one partial block: nothing written yet
+  EXPECT_THROW(writer.finish(), steadyfeed::OutputError);
+}
+
+TEST(ThreadedCsv, RowsAfterFinishAreRejected) {
+  steadyfeed::MemoryOutput out;
+  steadyfeed::ThreadedCsvWriter writer(out);
+  writer.finish();
+  EXPECT_THROW(writer.on_tick(TickRecord{}), steadyfeed::OutputError);
+  EXPECT_EQ(out.text(), single_thread_csv({}));
+}
+
+TEST(ThreadedCsv, AbandonedWithoutFinishStopsCleanly) {
+  // Destroyed with blocks queued (an exception unwinding planner_cli): must join, not hang.
+  steadyfeed::MemoryOutput out;
+  const std::vector<TickRecord> records = sample_records(3 * block + 5, 9);
+  {
+    steadyfeed::ThreadedCsvWriter writer(out);
+    for (const TickRecord& r : records) writer.on_tick(r);
+  }
+  // What was written is a prefix of the full stream, ending at a block boundary.
+  const std::string full = single_thread_csv(records);
+  ASSERT_LE(out.text().size(), full.size());
+  EXPECT_EQ(full.compare(0, out.text().size(), out.text()), 0);
+}
+
+}  // namespace
