@@ -149,8 +149,11 @@ struct MaxSpeedResult {
 namespace detail {
 
 // Position, unit tangent and curvature vector at u of segment i; false at a zero-speed point.
+// `with_length` false leaves where.s unset, for the peak searches that compare only the
+// scanned quantities (the arc length is the costly part of a sample).
 template <typename K>
-bool evaluate_sample(const Path& path, const K& kin, std::size_t i, double u, PathSample& out) {
+bool evaluate_sample(const Path& path, const K& kin, std::size_t i, double u, PathSample& out,
+                     bool with_length = true) {
   const Segment<double>& seg = path.segment(i);
   const auto jet = seg.jet(u);
   const double speed = jet.first.norm();
@@ -158,7 +161,7 @@ bool evaluate_sample(const Path& path, const K& kin, std::size_t i, double u, Pa
   out.where.segment = i;
   out.where.corner = seg.corner;
   out.where.u = u;
-  out.where.s = seg.start + path.arc_length(i, u);
+  out.where.s = with_length ? seg.start + path.arc_length(i, u) : 0.0;
   out.where.position = jet.point;
   out.tangent = jet.first / speed;
   out.curvature = (jet.second - jet.second.dot(out.tangent) * out.tangent) / (speed * speed);
@@ -169,7 +172,8 @@ bool evaluate_sample(const Path& path, const K& kin, std::size_t i, double u, Pa
     std::snprintf(text, sizeof text,
                   "path point at s = %.6g mm (segment %zu, u = %.6g) at (%.6g, %.6g, %.6g) mm is "
                   "outside the workspace: ",
-                  out.where.s, i, u, jet.point.x(), jet.point.y(), jet.point.z());
+                  with_length ? out.where.s : seg.start + path.arc_length(i, u), i, u,
+                  jet.point.x(), jet.point.y(), jet.point.z());
     throw Error(ErrorKind::workspace,
                 std::string(text) + to_string(status) + " (" + describe(status) + ")");
   }
@@ -206,7 +210,7 @@ void blend_samples(const Path& path, const K& kin, std::size_t i, const ScanSett
     double lo = out[best - 1].where.u, hi = out[best + 1].where.u;
     auto f = [&](double u) {
       PathSample p;
-      return evaluate_sample(path, kin, i, u, p) ? refined_quantity(p, q) : 0.0;
+      return evaluate_sample(path, kin, i, u, p, false) ? refined_quantity(p, q) : 0.0;
     };
     double a = hi - golden * (hi - lo), b = lo + golden * (hi - lo);
     double fa = f(a), fb = f(b);
