@@ -22,14 +22,6 @@ char* put_double(char* p, double value) noexcept {
   return std::to_chars(p, p + 32, value).ptr;
 }
 
-// True when a and b are the same double, bit for bit (so -0 differs from 0, as in print).
-bool same_bits(double a, double b) noexcept {
-  std::uint64_t x, y;
-  std::memcpy(&x, &a, sizeof x);
-  std::memcpy(&y, &b, sizeof y);
-  return x == y;
-}
-
 void put_le64(char* p, double value) noexcept {
   std::uint64_t bits;
   std::memcpy(&bits, &value, sizeof bits);
@@ -123,35 +115,46 @@ void FileOutput::discard() noexcept {
 }
 
 std::size_t format_csv_row(const TickRecord& r, char* out) noexcept {
+  CsvRowFormatter formatter;
+  return formatter.format(r, out);
+}
+
+std::size_t CsvRowFormatter::format(const TickRecord& r, char* out) noexcept {
+  const double values[value_columns] = {
+      r.t,     r.s,          r.position.x(), r.position.y(), r.position.z(),
+      r.speed, r.joints.x(), r.joints.y(),   r.joints.z(),   r.e};
+  return format(values, r.run, out);
+}
+
+std::size_t CsvRowFormatter::format(const double (&values)[value_columns], std::uint64_t run,
+                                    char* out) noexcept {
+  constexpr std::size_t first_joint = 6, first_position = 2;
   char* p = out;
-  for (const double v : {r.t, r.s}) {
-    p = put_double(p, v);
-    *p++ = ',';
-  }
-  // x, y, z, remembered as text: on a Cartesian machine the joints are the same doubles, and
-  // copying their text is a tenth of the cost of printing them again.
-  const char* xyz[4];
-  for (int i = 0; i < 3; ++i) {
-    xyz[i] = p;
-    p = put_double(p, r.position[i]);
-    *p++ = ',';
-  }
-  xyz[3] = p;
-  p = put_double(p, r.speed);
-  *p++ = ',';
-  for (int i = 0; i < 3; ++i) {
-    if (same_bits(r.joints[i], r.position[i])) {
-      const auto size = static_cast<std::size_t>(xyz[i + 1] - xyz[i]);
-      std::memcpy(p, xyz[i], size);
-      p += size;
-    } else {
-      p = put_double(p, r.joints[i]);
-      *p++ = ',';
+  for (std::size_t k = 0; k < value_columns; ++k) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &values[k], sizeof bits);
+    Column& column = columns_[k];
+    if (bits != column.bits) {
+      // A joint equal to its Cartesian coordinate (a Cartesian machine) takes that column's text,
+      // printed a moment ago; anything else is printed.
+      const Column* same = nullptr;
+      if (k >= first_joint && k < first_joint + 3) {
+        const Column& position = columns_[k - first_joint + first_position];
+        if (bits == position.bits) same = &position;
+      }
+      if (same) {
+        std::memcpy(column.text, same->text, sizeof column.text);
+        column.size = same->size;
+      } else {
+        column.size = static_cast<std::uint32_t>(put_double(column.text, values[k]) - column.text);
+      }
+      column.bits = bits;
     }
+    std::memcpy(p, column.text, sizeof column.text);
+    p += column.size;
+    *p++ = ',';
   }
-  p = put_double(p, r.e);
-  *p++ = ',';
-  p = std::to_chars(p, p + 24, r.run).ptr;
+  p = std::to_chars(p, p + 24, run).ptr;
   *p++ = '\n';
   return static_cast<std::size_t>(p - out);
 }
@@ -167,7 +170,7 @@ CsvWriter::CsvWriter(ByteSink& out) : out_(&out) {
 }
 
 void CsvWriter::on_tick(const TickRecord& record) {
-  out_->write(row_, format_csv_row(record, row_));
+  out_->write(row_, formatter_.format(record, row_));
 }
 
 std::string binary_header() {

@@ -1,14 +1,16 @@
 #include "steadyfeed/threaded_csv_writer.hpp"
 
+#include <algorithm>
+
 namespace steadyfeed {
 
 ThreadedCsvWriter::ThreadedCsvWriter(ByteSink& out) : out_(&out) {
   { CsvWriter header(out); }  // the header line, written the same way as CsvWriter's
   for (Block& block : blocks_) {
     block.rows.reserve(block_rows);
-    block.text.reserve(block_rows * max_csv_row);
+    block.text.resize(block_rows * max_csv_row);  // sized once: formatting never fills
   }
-  worker_text_.reserve(block_rows * max_csv_row);
+  worker_text_.resize(block_rows * max_csv_row);
   worker_ = std::thread([this] { work(); });
 }
 
@@ -23,23 +25,11 @@ ThreadedCsvWriter::~ThreadedCsvWriter() {
   if (worker_.joinable()) worker_.join();
 }
 
-void ThreadedCsvWriter::format(const std::vector<Row>& rows, std::size_t begin, std::size_t end,
-                               std::string& text) {
-  text.resize((end - begin) * max_csv_row);  // within the reserved capacity: no allocation
-  char* p = text.data();
-  TickRecord r;
-  for (std::size_t i = begin; i < end; ++i) {
-    const Row& row = rows[i];
-    r.t = row.values[0];
-    r.s = row.values[1];
-    r.position = {row.values[2], row.values[3], row.values[4]};
-    r.speed = row.values[5];
-    r.joints = {row.values[6], row.values[7], row.values[8]};
-    r.e = row.values[9];
-    r.run = row.run;
-    p += format_csv_row(r, p);
-  }
-  text.resize(static_cast<std::size_t>(p - text.data()));
+std::size_t ThreadedCsvWriter::format(CsvRowFormatter& formatter, const std::vector<Row>& rows,
+                                      std::size_t begin, std::size_t end, char* text) noexcept {
+  char* p = text;
+  for (std::size_t i = begin; i < end; ++i) p += formatter.format(rows[i].values, rows[i].run, p);
+  return static_cast<std::size_t>(p - text);
 }
 
 void ThreadedCsvWriter::on_tick(const TickRecord& r) {
@@ -53,12 +43,18 @@ void ThreadedCsvWriter::on_tick(const TickRecord& r) {
 
 void ThreadedCsvWriter::submit() {
   Block& block = blocks_[filling_];
-  block.split = static_cast<std::size_t>(static_cast<double>(block.rows.size()) * caller_share);
-  format(block.rows, 0, block.split, block.text);
+  block.split = static_cast<std::size_t>(static_cast<double>(block.rows.size()) * share_);
+  block.text_size = format(caller_format_, block.rows, 0, block.split, block.text.data());
   filling_ = (filling_ + 1) % depth;
   std::unique_lock<std::mutex> lock(mutex_);
   block.queued = true;
   changed_.notify_all();
+  // The slower side takes less: the caller waits when the ring is full, the worker when empty.
+  if (blocks_[filling_].queued)
+    share_ = std::min(max_share, share_ + share_step);
+  else if (worker_idle_ != idle_seen_)
+    share_ = std::max(min_share, share_ - share_step);
+  idle_seen_ = worker_idle_;
   // The next block must be free: written by the worker.
   changed_.wait(lock, [this] { return !blocks_[filling_].queued || error_; });
   if (error_) std::rethrow_exception(error_);
@@ -93,15 +89,17 @@ void ThreadedCsvWriter::work() {
   std::size_t next = 0;  // blocks are written in the order they were filled
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
+    if (!stop_ && !blocks_[next].queued) ++worker_idle_;
     changed_.wait(lock, [&] { return stop_ || blocks_[next].queued; });
     if (!blocks_[next].queued) return;  // stopped with nothing left to write
     Block& block = blocks_[next];
     lock.unlock();
     std::exception_ptr error;
     try {
-      format(block.rows, block.split, block.rows.size(), worker_text_);
-      out_->write(block.text.data(), block.text.size());
-      out_->write(worker_text_.data(), worker_text_.size());
+      const std::size_t size =
+          format(worker_format_, block.rows, block.split, block.rows.size(), worker_text_.data());
+      out_->write(block.text.data(), block.text_size);
+      out_->write(worker_text_.data(), size);
     } catch (...) {
       error = std::current_exception();
     }

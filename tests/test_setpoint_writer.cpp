@@ -102,11 +102,49 @@ TEST(CsvRow, EveryFieldReadsBackToTheSameDouble) {
   }
 }
 
+// A stream whose columns often repeat the row above, as z within a layer or the cruise speed
+// do, including a 0 followed by -0 and back, which print differently.
+std::vector<TickRecord> repeating_records(std::size_t count, unsigned seed) {
+  std::vector<TickRecord> records = sample_records(count, seed);
+  std::mt19937_64 rng(seed + 1);
+  for (std::size_t i = 1; i < count; ++i) {
+    TickRecord& r = records[i];
+    const TickRecord& above = records[i - 1];
+    double* now[10] = {&r.t,     &r.s,          &r.position.x(), &r.position.y(), &r.position.z(),
+                       &r.speed, &r.joints.x(), &r.joints.y(),   &r.joints.z(),   &r.e};
+    const double was[10] = {
+        above.t,     above.s,          above.position.x(), above.position.y(), above.position.z(),
+        above.speed, above.joints.x(), above.joints.y(),   above.joints.z(),   above.e};
+    for (int k = 0; k < 10; ++k) {
+      const auto dice = rng() % 8;
+      if (dice < 4)
+        *now[k] = was[k];  // the same double again
+      else if (dice == 4)
+        *now[k] = -was[k];  // its negative: -0 after 0, 0 after -0
+    }
+  }
+  return records;
+}
+
+TEST(CsvRowFormatter, RememberedColumnsGiveTheSameRowsAsFreshPrinting) {
+  const std::vector<TickRecord> records = repeating_records(50000, 11);
+  steadyfeed::CsvRowFormatter formatter;
+  char remembered[steadyfeed::max_csv_row], fresh[steadyfeed::max_csv_row];
+  std::size_t copies = 0;
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const std::size_t a = formatter.format(records[i], remembered);
+    const std::size_t b = steadyfeed::format_csv_row(records[i], fresh);
+    ASSERT_EQ(std::string(remembered, a), std::string(fresh, b)) << "row " << i;
+    if (i > 0 && bits(records[i].position.z()) == bits(records[i - 1].position.z())) ++copies;
+  }
+  EXPECT_GT(copies, records.size() / 4);  // the case under test did occur
+}
+
 // Row counts around the block size and the ring depth: empty, one, partial, exact, many.
 class ThreadedCsv : public ::testing::TestWithParam<std::size_t> {};
 
 TEST_P(ThreadedCsv, WritesExactlyTheSingleThreadBytes) {
-  const std::vector<TickRecord> records = sample_records(GetParam(), 7);
+  const std::vector<TickRecord> records = repeating_records(GetParam(), 7);
   steadyfeed::MemoryOutput out;
   {
     steadyfeed::ThreadedCsvWriter writer(out);

@@ -120,6 +120,32 @@ class MemoryOutput final : public ByteSink {
 // Formats one CSV row with its '\n' into `out` (at least max_csv_row bytes); returns its length.
 std::size_t format_csv_row(const TickRecord& record, char* out) noexcept;
 
+// Formats CSV rows of one stream, in order, exactly as format_csv_row() does. It remembers each
+// column's last value and text: printing costs more than planning a row, and in a stream many
+// values repeat the row above (z within a layer, the cruise speed), or, on a Cartesian machine,
+// the joints repeat x, y, z; those are copied, bit-identical values only, so -0 stays "-0".
+class CsvRowFormatter {
+ public:
+  // Number of double columns before the integer run index (t, s, x, y, z, v, q1, q2, q3, e).
+  static constexpr std::size_t value_columns = 10;
+
+  // Formats the row of `values` (in column order) and `run` into `out` (at least max_csv_row
+  // bytes); returns its length, '\n' included [bytes].
+  std::size_t format(const double (&values)[value_columns], std::uint64_t run, char* out) noexcept;
+  // The same for a record.
+  std::size_t format(const TickRecord& record, char* out) noexcept;
+
+ private:
+  // Text of the last value printed in a column; 32 bytes hold any shortest double, and copying
+  // all 32 is cheaper than copying `size`. Starts as 0.0, printed "0".
+  struct Column {
+    std::uint64_t bits = 0;
+    std::uint32_t size = 1;
+    char text[32] = {'0'};
+  };
+  std::array<Column, value_columns> columns_;
+};
+
 // Writes the CSV header at construction and one row per tick.
 class CsvWriter final : public TickSink {
  public:
@@ -128,6 +154,7 @@ class CsvWriter final : public TickSink {
 
  private:
   ByteSink* out_;
+  CsvRowFormatter formatter_;
   char row_[max_csv_row];
 };
 
