@@ -18,5 +18,6 @@ target_include_directories(steadyfeed_bench SYSTEM PRIVATE ${orocos_kdl_INCLUDE_
 target_include_directories(steadyfeed_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(steadyfeed_bench PRIVATE
   STEADYFEED_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  STEADYFEED_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   STEADYFEED_CORPUS_DIR="${PROJECT_SOURCE_DIR}/../shared/corpus")
 steadyfeed_set_warnings(steadyfeed_bench)

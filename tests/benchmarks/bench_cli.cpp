@@ -1,14 +1,19 @@
-// Throughput of planner_cli's output path: CSV row formatting into memory, and whole programs
-// (plan, step, kinematics, format) into a memory sink. Rows per second via SetItemsProcessed.
+// Throughput of planner_cli's output path: CSV row formatting into memory, and a whole 10 MB
+// program (parse, plan, step, kinematics, format, write) into a file. Rows per second via
+// SetItemsProcessed; the whole-program cases use wall time, since two threads share the work.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <type_traits>
 
 #include "steadyfeed/program.hpp"
 #include "steadyfeed/setpoint_writer.hpp"
+#include "steadyfeed/threaded_csv_writer.hpp"
 
 namespace {
 
@@ -37,41 +42,73 @@ void BM_csv_rows(benchmark::State& state) {
 }
 BENCHMARK(BM_csv_rows);
 
-void BM_program_gcode_csv(benchmark::State& state) {
-  std::ifstream in(
-      std::string(STEADYFEED_CORPUS_DIR) + "/slicer/gcode-preview/svelte-demo/benchy.gcode",
-      std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (text.str().empty()) {
-    state.SkipWithError("corpus file missing");
+// The case: a 10 MB slicer file to CSV. The corpus's slicer files are concatenated (in
+// a fixed order, repeating) until the text reaches 10 MB, then planned on the Cartesian machine
+// (their beds do not fit the default delta) and written as CSV to a real file, through
+// CsvWriter (one thread) and ThreadedCsvWriter (planner_cli's, two threads) for the ratio.
+const std::string& ten_megabytes_of_gcode() {
+  static const std::string text = [] {
+    const char* files[] = {"slicer/OctoPrint/bp_case.gcode", "slicer/Printrun/testgeometry.gcode",
+                           "slicer/gcode-preview/benchy.gcode",
+                           "slicer/gcode-preview/puzzle_all.gcode",
+                           "slicer/gcode-preview/svelte-demo/benchy.gcode"};
+    std::string all;
+    for (std::size_t k = 0; all.size() < 10'000'000; ++k) {
+      std::ifstream in(std::string(STEADYFEED_CORPUS_DIR) + "/" + files[k % 5], std::ios::binary);
+      std::ostringstream one;
+      one << in.rdbuf();
+      if (one.str().empty()) return std::string();
+      all += one.str();
+      all += '\n';
+    }
+    return all;
+  }();
+  return text;
+}
+
+template <typename Writer>
+void BM_cli_csv(benchmark::State& state) {
+  const std::string& gcode_text = ten_megabytes_of_gcode();
+  if (gcode_text.empty()) {
+    state.SkipWithError("corpus files missing");
     return;
   }
   Config config = default_config();
   config.machine.kinematics = Kinematics::cartesian;
   const Machine machine = make_machine(config.machine);
+  const std::string path = std::string(STEADYFEED_BINARY_DIR) + "/bench_cli_output.csv";
   std::int64_t rows = 0;
+  std::uint64_t bytes = 0;
   for (auto _ : state) {
-    MemoryOutput out;
-    struct Clearing final : TickSink {
-      CsvWriter* w;
-      MemoryOutput* o;
-      void on_tick(const TickRecord& r) override {
-        w->on_tick(r);
-        if (o->text().size() > (1 << 24)) o->clear();
-      }
-    } sink;
-    CsvWriter writer(out);
-    sink.w = &writer;
-    sink.o = &out;
-    ProgramPlanner planner(program_settings(config, "benchy.gcode"), machine, sink);
+    FileOutput out(path);
+    Writer writer(out);
+    ProgramPlanner planner(program_settings(config, "10MB.gcode"), machine, writer);
     GcodeReader reader(parse_options(config));
-    std::istringstream gcode(text.str());
-    reader.read(gcode, "benchy.gcode", planner);
+    std::istringstream gcode(gcode_text);
+    reader.read(gcode, "10MB.gcode", planner);
+    if constexpr (std::is_same_v<Writer, ThreadedCsvWriter>) {
+      writer.finish();
+      state.counters["caller_share"] = writer.caller_share();
+    }
+    out.close();
+    bytes = out.bytes();
     rows += static_cast<std::int64_t>(planner.totals().ticks);
   }
+  std::remove(path.c_str());
   state.SetItemsProcessed(rows);
+  state.counters["input_MB"] = static_cast<double>(gcode_text.size()) / 1e6;
+  state.counters["output_MB"] = static_cast<double>(bytes) / 1e6;
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["max_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1e3;
 }
-BENCHMARK(BM_program_gcode_csv)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_cli_csv<CsvWriter>)
+    ->Name("BM_cli_csv/one_thread/10MB")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_cli_csv<ThreadedCsvWriter>)
+    ->Name("BM_cli_csv/threaded/10MB")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
