@@ -135,18 +135,30 @@ void write_report(const std::string& path, const ReportInputs& inputs, const Con
                        {"retracted_mm", g.retracted},
                        {"final_e_mm", g.final_e}};
   }
-  nlohmann::json runs = nlohmann::json::array();
-  for (const RunStats& r : sink.runs()) runs.push_back(run_json(r));
-  report["runs"] = std::move(runs);
-  nlohmann::json warnings = nlohmann::json::array();
-  for (const ProgramWarning& w : sink.warnings())
-    warnings.push_back({{"line", w.line}, {"message", w.message}});
-  report["warnings"] = std::move(warnings);
-
-  const std::string text = report.dump(2) + "\n";
+  // Runs and warnings are written one at a time after the rest, each on one line: a slicer
+  // program has tens of thousands of runs, and a JSON document holding them all took about
+  // 7 kB per run (190 MB for bp_case), where the program itself needs a few MB.
+  std::string head = report.dump(2);  // "{\n  ...\n}"
+  head.resize(head.size() - 2);       // drop "\n}" to append the arrays
   FileOutput file(path);
   try {
-    file.write(text.data(), text.size());
+    file.write(head.data(), head.size());
+    const auto write_array = [&](const char* name, std::size_t count, const auto& element) {
+      const std::string open = std::string(",\n  \"") + name + "\": [";
+      file.write(open.data(), open.size());
+      for (std::size_t i = 0; i < count; ++i) {
+        const std::string text = (i == 0 ? "\n    " : ",\n    ") + element(i).dump();
+        file.write(text.data(), text.size());
+      }
+      file.write("\n  ]", 4);
+    };
+    write_array("runs", sink.runs().size(),
+                [&](std::size_t i) { return run_json(sink.runs()[i]); });
+    write_array("warnings", sink.warnings().size(), [&](std::size_t i) {
+      const ProgramWarning& w = sink.warnings()[i];
+      return nlohmann::json{{"line", w.line}, {"message", w.message}};
+    });
+    file.write("\n}\n", 3);
     file.close();
   } catch (...) {
     file.discard();
