@@ -23,19 +23,20 @@ void CliSink::on_run(const RunStats& stats) {
 }
 
 void CliSink::on_warning(const ProgramWarning& warning) {
-  if (warnings_.size() < printed_warnings) {
+  ++warning_count_;
+  if (warning_count_ <= printed_warnings) {
     if (warning.line > 0)
       fmt::print(stderr, "{}:{}: warning: {}\n", input_name_, warning.line, warning.message);
     else
       fmt::print(stderr, "{}: warning: {}\n", input_name_, warning.message);
   }
-  warnings_.push_back(warning);
+  if (keep_runs_ || warning_count_ <= printed_warnings) warnings_.push_back(warning);
 }
 
 void CliSink::print_warning_tail() const {
-  if (warnings_.size() > printed_warnings)
+  if (warning_count_ > printed_warnings)
     fmt::print(stderr, "{}: ... and {} more warnings (all are in --report)\n", input_name_,
-               warnings_.size() - printed_warnings);
+               warning_count_ - printed_warnings);
 }
 
 namespace {

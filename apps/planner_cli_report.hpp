@@ -22,7 +22,9 @@ inline constexpr std::size_t printed_warnings = 20;
 // Fans the tick stream out and keeps run statistics and warnings for the report.
 class CliSink final : public TickSink {
  public:
-  // `writer` receives every tick; `plot` may be null; runs are kept only if `keep_runs`.
+  // `writer` receives every tick; `plot` may be null; runs and the warnings past the printed
+  // ones are kept only if `keep_runs` (for the report), so that memory does not grow with the
+  // file otherwise.
   CliSink(TickSink& writer, PlotCollector* plot, bool keep_runs, std::string input_name);
 
   void on_tick(const TickRecord& record) override {
@@ -37,8 +39,10 @@ class CliSink final : public TickSink {
 
   // Per-run statistics (empty unless keep_runs).
   const std::vector<RunStats>& runs() const noexcept { return runs_; }
-  // Every warning.
+  // Every warning if keep_runs, else the printed ones.
   const std::vector<ProgramWarning>& warnings() const noexcept { return warnings_; }
+  // Number of warnings received [count].
+  std::size_t warning_count() const noexcept { return warning_count_; }
   // Largest ripple over runs [-].
   double max_ripple() const noexcept { return max_ripple_; }
   // Largest corner deviation [mm].
@@ -54,6 +58,7 @@ class CliSink final : public TickSink {
   std::string input_name_;
   std::vector<RunStats> runs_;
   std::vector<ProgramWarning> warnings_;
+  std::size_t warning_count_ = 0;
   double max_ripple_ = 0, max_deviation_ = 0;
   Eigen::Vector3d peak_qd_ = Eigen::Vector3d::Zero(), peak_qdd_ = Eigen::Vector3d::Zero();
 };

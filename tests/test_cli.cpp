@@ -266,6 +266,34 @@ TEST(Cli, SmallGcodeWithRetractionAndTolerance) {
   EXPECT_EQ(read_file(dir / "stdin.csv"), read_file(dir / "s.csv"));
 }
 
+// Warnings past the first 20 are counted on stderr, all kept in the report, none lost.
+TEST(Cli, ManyWarningsArePrintedInPartAndReportedInFull) {
+  const fs::path dir = scratch();
+  std::ofstream gcode(dir / "warnings.gcode");
+  gcode << "G21\nG90\nM82\nG1 F1200\nG1 X0 Y0 Z0.3\n";
+  for (int i = 1; i <= 35; ++i) gcode << "G1 X" << (i % 2 ? 10 : 0) << " E" << i << " (unclosed\n";
+  gcode.close();
+  const std::string args =
+      "'" + (dir / "warnings.gcode").string() + "' -o '" + (dir / "w.csv").string() + "'";
+  const Result quiet = run(args);
+  ASSERT_EQ(quiet.code, 0) << quiet.err;
+  const Result full = run(args + " --report '" + (dir / "w.json").string() + "'");
+  ASSERT_EQ(full.code, 0) << full.err;
+  const nlohmann::json report = nlohmann::json::parse(read_file(dir / "w.json"));
+  const std::size_t total = report["warnings"].size();
+  EXPECT_EQ(report["totals"]["warnings"].get<std::size_t>(), total);
+  EXPECT_GE(total, 35u);
+  for (const Result& r : {quiet, full}) {
+    std::size_t printed = 0;
+    std::istringstream lines(r.err);
+    for (std::string line; std::getline(lines, line);)
+      if (line.find(": warning: ") != std::string::npos) ++printed;
+    EXPECT_EQ(printed, 20u) << r.err;
+    const std::string tail = "... and " + std::to_string(total - 20) + " more warnings";
+    EXPECT_NE(r.err.find(tail), std::string::npos) << r.err;
+  }
+}
+
 TEST(Cli, PointList) {
   const fs::path dir = scratch();
   const Result r =
