@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -12,6 +13,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "steadyfeed/setpoint_writer.hpp"
@@ -208,6 +210,46 @@ TEST(ThreadedCsv, RowsAfterFinishAreRejected) {
   writer.finish();
   EXPECT_THROW(writer.on_tick(TickRecord{}), steadyfeed::OutputError);
   EXPECT_EQ(out.text(), single_thread_csv({}));
+}
+
+// A sink that takes its time, like a slow disk or pipe.
+class SlowDisk final : public steadyfeed::ByteSink {
+ public:
+  void write(const char* data, std::size_t size) override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    text_.append(data, size);
+  }
+  void flush() override {}
+  const std::string& text() const { return text_; }
+
+ private:
+  std::string text_;
+};
+
+// The split follows the slower thread: a slow worker hands formatting to the caller, a slow
+// caller (a costly plan) hands it to the worker; the bytes stay the same either way.
+TEST(ThreadedCsv, TheShareMovesToTheFasterThread) {
+  const std::vector<TickRecord> records = repeating_records(30 * block, 13);
+  const std::string expected = single_thread_csv(records);
+  {
+    SlowDisk disk;
+    steadyfeed::ThreadedCsvWriter writer(disk);
+    for (const TickRecord& r : records) writer.on_tick(r);
+    writer.finish();
+    EXPECT_GT(writer.caller_share(), steadyfeed::ThreadedCsvWriter::initial_share + 0.1);
+    EXPECT_TRUE(disk.text() == expected);
+  }
+  {
+    steadyfeed::MemoryOutput out;
+    steadyfeed::ThreadedCsvWriter writer(out);
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      if (i % block == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      writer.on_tick(records[i]);
+    }
+    writer.finish();
+    EXPECT_LT(writer.caller_share(), steadyfeed::ThreadedCsvWriter::initial_share - 0.1);
+    EXPECT_TRUE(out.text() == expected);
+  }
 }
 
 TEST(ThreadedCsv, AbandonedWithoutFinishStopsCleanly) {
