@@ -33,6 +33,7 @@ std::size_t ThreadedCsvWriter::format(CsvRowFormatter& formatter, const std::vec
 }
 
 void ThreadedCsvWriter::on_tick(const TickRecord& r) {
+  if (failed_) std::rethrow_exception(failed_);
   if (finished_) throw OutputError("setpoint written after the CSV stream was finished");
   std::vector<Row>& rows = blocks_[filling_].rows;
   rows.push_back({{r.t, r.s, r.position.x(), r.position.y(), r.position.z(), r.speed, r.joints.x(),
@@ -57,7 +58,7 @@ void ThreadedCsvWriter::submit() {
   idle_seen_ = worker_idle_;
   // The next block must be free: written by the worker.
   changed_.wait(lock, [this] { return !blocks_[filling_].queued || error_; });
-  if (error_) std::rethrow_exception(error_);
+  if (error_) std::rethrow_exception(failed_ = error_);
   blocks_[filling_].rows.clear();
 }
 
@@ -69,10 +70,11 @@ void ThreadedCsvWriter::drain() {
       if (block.queued) return false;
     return true;
   });
-  if (error_) std::rethrow_exception(error_);
+  if (error_) std::rethrow_exception(failed_ = error_);
 }
 
 void ThreadedCsvWriter::finish() {
+  if (failed_) std::rethrow_exception(failed_);
   if (finished_) return;
   finished_ = true;
   if (!blocks_[filling_].rows.empty()) submit();
@@ -87,9 +89,10 @@ void ThreadedCsvWriter::finish() {
 
 void ThreadedCsvWriter::work() {
   std::size_t next = 0;  // blocks are written in the order they were filled
+  bool started = false;  // waiting for the first block is not idling
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
-    if (!stop_ && !blocks_[next].queued) ++worker_idle_;
+    if (started && !stop_ && !blocks_[next].queued) ++worker_idle_;
     changed_.wait(lock, [&] { return stop_ || blocks_[next].queued; });
     if (!blocks_[next].queued) return;  // stopped with nothing left to write
     Block& block = blocks_[next];
@@ -110,6 +113,7 @@ void ThreadedCsvWriter::work() {
       return;
     }
     block.queued = false;
+    started = true;
     next = (next + 1) % depth;
     changed_.notify_all();
   }

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -128,7 +130,21 @@ std::vector<TickRecord> repeating_records(std::size_t count, unsigned seed) {
   return records;
 }
 
-TEST(CsvRowFormatter, RememberedColumnsGiveTheSameRowsAsFreshPrinting) {
+// The row as the plain printing of each value with std::to_chars, nothing remembered.
+std::string reference_row(const TickRecord& r) {
+  const double values[10] = {r.t,     r.s,          r.position.x(), r.position.y(), r.position.z(),
+                             r.speed, r.joints.x(), r.joints.y(),   r.joints.z(),   r.e};
+  std::string row;
+  char text[64];
+  for (const double v : values) {
+    row.append(text, std::to_chars(text, text + sizeof text, v).ptr);
+    row += ',';
+  }
+  row.append(text, std::to_chars(text, text + sizeof text, r.run).ptr);
+  return row + '\n';
+}
+
+TEST(CsvRowFormatter, RememberedColumnsGiveTheSameRowsAsPlainPrinting) {
   const std::vector<TickRecord> records = repeating_records(50000, 11);
   steadyfeed::CsvRowFormatter formatter;
   char remembered[steadyfeed::max_csv_row], fresh[steadyfeed::max_csv_row];
@@ -136,7 +152,8 @@ TEST(CsvRowFormatter, RememberedColumnsGiveTheSameRowsAsFreshPrinting) {
   for (std::size_t i = 0; i < records.size(); ++i) {
     const std::size_t a = formatter.format(records[i], remembered);
     const std::size_t b = steadyfeed::format_csv_row(records[i], fresh);
-    ASSERT_EQ(std::string(remembered, a), std::string(fresh, b)) << "row " << i;
+    ASSERT_EQ(std::string(remembered, a), reference_row(records[i])) << "row " << i;
+    ASSERT_EQ(std::string(fresh, b), reference_row(records[i])) << "row " << i;
     if (i > 0 && bits(records[i].position.z()) == bits(records[i - 1].position.z())) ++copies;
   }
   EXPECT_GT(copies, records.size() / 4);  // the case under test did occur
@@ -196,6 +213,26 @@ TEST(ThreadedCsv, AFailingWriteIsReportedNotLost) {
   }
 }
 
+TEST(ThreadedCsv, AFailureStaysReportedOnEveryLaterCall) {
+  FullDisk disk(steadyfeed::max_csv_row);  // the first block's write fails
+  steadyfeed::ThreadedCsvWriter writer(disk);
+  const std::vector<TickRecord> records = sample_records(3 * ring * block, 17);
+  std::size_t thrown = 0, first = records.size();
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    try {
+      writer.on_tick(records[i]);
+    } catch (const steadyfeed::OutputError&) {
+      first = std::min(first, i);
+      ++thrown;
+    }
+  }
+  // Seen at the latest when the ring is full; from then on every row is refused at once.
+  ASSERT_LE(first, (ring + 1) * block);
+  EXPECT_EQ(thrown, records.size() - first);
+  EXPECT_THROW(writer.finish(), steadyfeed::OutputError);
+  EXPECT_THROW(writer.finish(), steadyfeed::OutputError);
+}
+
 TEST(ThreadedCsv, TheErrorSurfacesAtFinishForAShortStream) {
   FullDisk disk(steadyfeed::max_csv_row);  // room for the header, not for a block of rows
   steadyfeed::ThreadedCsvWriter writer(disk);
@@ -216,7 +253,7 @@ TEST(ThreadedCsv, RowsAfterFinishAreRejected) {
 class SlowDisk final : public steadyfeed::ByteSink {
  public:
   void write(const char* data, std::size_t size) override {
-    std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
     text_.append(data, size);
   }
   void flush() override {}
@@ -243,7 +280,7 @@ TEST(ThreadedCsv, TheShareMovesToTheFasterThread) {
     steadyfeed::MemoryOutput out;
     steadyfeed::ThreadedCsvWriter writer(out);
     for (std::size_t i = 0; i < records.size(); ++i) {
-      if (i % block == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (i % block == 0) std::this_thread::sleep_for(std::chrono::milliseconds(30));
       writer.on_tick(records[i]);
     }
     writer.finish();
@@ -264,6 +301,9 @@ TEST(ThreadedCsv, AbandonedWithoutFinishStopsCleanly) {
   const std::string full = single_thread_csv(records);
   ASSERT_LE(out.text().size(), full.size());
   EXPECT_EQ(full.compare(0, out.text().size(), out.text()), 0);
+  const auto rows = std::count(out.text().begin(), out.text().end(), '\n') - 1;  // - header
+  EXPECT_GE(rows, 0);
+  EXPECT_EQ(rows % static_cast<long>(block), 0) << rows << " rows";
 }
 
 }  // namespace

@@ -54,9 +54,11 @@ class ThreadedCsvWriter final : public TickSink {
   ThreadedCsvWriter(const ThreadedCsvWriter&) = delete;
   ThreadedCsvWriter& operator=(const ThreadedCsvWriter&) = delete;
 
-  // Collects one row. Throws OutputError if writing an earlier block failed.
+  // Collects one row. Throws OutputError if writing an earlier block failed (again on every
+  // later call: the stream is broken).
   void on_tick(const TickRecord& record) override;
-  // Writes every collected row and stops the worker. Throws OutputError. Further rows throw.
+  // Writes every collected row and stops the worker. Throws OutputError, again on every later
+  // call after a failure. Further rows throw.
   void finish();
 
  private:
@@ -89,6 +91,7 @@ class ThreadedCsvWriter final : public TickSink {
   CsvRowFormatter caller_format_;  // column memory of the caller's thread
   CsvRowFormatter worker_format_;  // column memory of the worker
   bool finished_ = false;          // finish() ran (caller's thread only)
+  std::exception_ptr failed_;      // the error the caller was given, rethrown ever after
   double share_ = initial_share;   // caller's thread only
   std::uint64_t idle_seen_ = 0;    // worker_idle_ when the caller last looked
 
