@@ -120,17 +120,14 @@ std::size_t format_csv_row(const TickRecord& r, char* out) noexcept {
 }
 
 std::size_t CsvRowFormatter::format(const TickRecord& r, char* out) noexcept {
-  const double values[value_columns] = {
-      r.t,     r.s,          r.position.x(), r.position.y(), r.position.z(),
-      r.speed, r.joints.x(), r.joints.y(),   r.joints.z(),   r.e};
-  return format(values, r.run, out);
+  return format(setpoint_values(r), r.run, out);
 }
 
-std::size_t CsvRowFormatter::format(const double (&values)[value_columns], std::uint64_t run,
+std::size_t CsvRowFormatter::format(const SetpointValues& values, std::uint64_t run,
                                     char* out) noexcept {
   constexpr std::size_t first_joint = 6, first_position = 2;
   char* p = out;
-  for (std::size_t k = 0; k < value_columns; ++k) {
+  for (std::size_t k = 0; k < values.size(); ++k) {
     std::uint64_t bits;
     std::memcpy(&bits, &values[k], sizeof bits);
     Column& column = columns_[k];
@@ -197,18 +194,9 @@ BinaryWriter::BinaryWriter(ByteSink& out) : out_(&out) {
 
 void BinaryWriter::on_tick(const TickRecord& r) {
   char buffer[8 * setpoint_columns.size()];
-  const double values[setpoint_columns.size()] = {r.t,
-                                                  r.s,
-                                                  r.position.x(),
-                                                  r.position.y(),
-                                                  r.position.z(),
-                                                  r.speed,
-                                                  r.joints.x(),
-                                                  r.joints.y(),
-                                                  r.joints.z(),
-                                                  r.e,
-                                                  static_cast<double>(r.run)};
-  for (std::size_t i = 0; i < setpoint_columns.size(); ++i) put_le64(buffer + 8 * i, values[i]);
+  const SetpointValues values = setpoint_values(r);
+  for (std::size_t i = 0; i < values.size(); ++i) put_le64(buffer + 8 * i, values[i]);
+  put_le64(buffer + 8 * values.size(), static_cast<double>(r.run));
   out_->write(buffer, sizeof buffer);
 }
 

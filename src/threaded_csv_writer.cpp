@@ -36,9 +36,7 @@ void ThreadedCsvWriter::on_tick(const TickRecord& r) {
   if (failed_) std::rethrow_exception(failed_);
   if (finished_) throw OutputError("setpoint written after the CSV stream was finished");
   std::vector<Row>& rows = blocks_[filling_].rows;
-  rows.push_back({{r.t, r.s, r.position.x(), r.position.y(), r.position.z(), r.speed, r.joints.x(),
-                   r.joints.y(), r.joints.z(), r.e},
-                  r.run});
+  rows.push_back({setpoint_values(r), r.run});
   if (rows.size() >= block_rows) submit();
 }
 

@@ -117,6 +117,14 @@ class MemoryOutput final : public ByteSink {
   std::string text_;
 };
 
+// The double columns of a record in stream order: t [s], s, x, y, z [mm], v [mm/s], q1, q2,
+// q3, e [mm]; the run index, the last column, is kept apart as an integer.
+using SetpointValues = std::array<double, setpoint_columns.size() - 1>;
+inline SetpointValues setpoint_values(const TickRecord& r) noexcept {
+  return {r.t,     r.s,          r.position.x(), r.position.y(), r.position.z(),
+          r.speed, r.joints.x(), r.joints.y(),   r.joints.z(),   r.e};
+}
+
 // Formats one CSV row with its '\n' into `out` (at least max_csv_row bytes); returns its length.
 std::size_t format_csv_row(const TickRecord& record, char* out) noexcept;
 
@@ -126,12 +134,9 @@ std::size_t format_csv_row(const TickRecord& record, char* out) noexcept;
 // the joints repeat x, y, z; those are copied, bit-identical values only, so -0 stays "-0".
 class CsvRowFormatter {
  public:
-  // Number of double columns before the integer run index (t, s, x, y, z, v, q1, q2, q3, e).
-  static constexpr std::size_t value_columns = 10;
-
-  // Formats the row of `values` (in column order) and `run` into `out` (at least max_csv_row
-  // bytes); returns its length, '\n' included [bytes].
-  std::size_t format(const double (&values)[value_columns], std::uint64_t run, char* out) noexcept;
+  // Formats the row of `values` and `run` into `out` (at least max_csv_row bytes); returns its
+  // length, '\n' included [bytes].
+  std::size_t format(const SetpointValues& values, std::uint64_t run, char* out) noexcept;
   // The same for a record.
   std::size_t format(const TickRecord& record, char* out) noexcept;
 
@@ -143,7 +148,7 @@ class CsvRowFormatter {
     std::uint32_t size = 1;
     char text[32] = {'0'};
   };
-  std::array<Column, value_columns> columns_;
+  std::array<Column, std::tuple_size_v<SetpointValues>> columns_;
 };
 
 // Writes the CSV header at construction and one row per tick.

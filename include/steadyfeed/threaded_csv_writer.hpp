@@ -64,7 +64,7 @@ class ThreadedCsvWriter final : public TickSink {
  private:
   // One row's columns in stream order (the run index as an integer).
   struct Row {
-    double values[CsvRowFormatter::value_columns];
+    SetpointValues values;
     std::uint64_t run;
   };
   // A block of rows and the caller's formatted share of it.
