@@ -41,8 +41,6 @@ class CliSink final : public TickSink {
   const std::vector<RunStats>& runs() const noexcept { return runs_; }
   // Every warning if keep_runs, else the printed ones.
   const std::vector<ProgramWarning>& warnings() const noexcept { return warnings_; }
-  // Number of warnings received [count].
-  std::size_t warning_count() const noexcept { return warning_count_; }
   // Largest ripple over runs [-].
   double max_ripple() const noexcept { return max_ripple_; }
   // Largest corner deviation [mm].
