@@ -24,6 +24,7 @@ include(cmake/Warnings.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 
 # steadyfeed::core: the header-only real-time part (segments, path, stepper, kinematics).

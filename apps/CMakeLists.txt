@@ -3,7 +3,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 
-# planner_cli: G-code in, joint setpoints out. CLI11, nlohmann-json and fmt are used here only.
+# planner_cli: G-code in, joint setpoints out. CLI11 and nlohmann-json are used here only.
 add_executable(planner_cli
   planner_cli.cpp
   planner_cli_input.cpp

@@ -7,9 +7,10 @@ add_library(steadyfeed_io STATIC
   point_list.cpp
   program.cpp
   setpoint_writer.cpp
+  shortest_double.cpp
   threaded_csv_writer.cpp
 )
 add_library(steadyfeed::io ALIAS steadyfeed_io)
-target_link_libraries(steadyfeed_io PUBLIC steadyfeed_core Threads::Threads PRIVATE yaml-cpp)
+target_link_libraries(steadyfeed_io PUBLIC steadyfeed_core Threads::Threads PRIVATE yaml-cpp fmt::fmt)
 set_target_properties(steadyfeed_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
 steadyfeed_set_warnings(steadyfeed_io)

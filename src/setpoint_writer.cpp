@@ -17,11 +17,6 @@ std::string system_message(const std::string& what, const std::string& name, int
   return what + " '" + name + "': " + std::strerror(error);
 }
 
-char* put_double(char* p, double value) noexcept {
-  // Shortest representation that reads back to the same double; 32 bytes always suffice.
-  return std::to_chars(p, p + 32, value).ptr;
-}
-
 void put_le64(char* p, double value) noexcept {
   std::uint64_t bits;
   std::memcpy(&bits, &value, sizeof bits);
@@ -140,14 +135,14 @@ std::size_t CsvRowFormatter::format(const SetpointValues& values, std::uint64_t 
         if (bits == position.bits) same = &position;
       }
       if (same) {
-        std::memcpy(column.text, same->text, sizeof column.text);
+        std::memcpy(column.text, same->text, copied);
         column.size = same->size;
       } else {
-        column.size = static_cast<std::uint32_t>(put_double(column.text, values[k]) - column.text);
+        column.size = static_cast<std::uint32_t>(write_shortest(column.text, values[k]) - column.text);
       }
       column.bits = bits;
     }
-    std::memcpy(p, column.text, sizeof column.text);
+    std::memcpy(p, column.text, copied);
     p += column.size;
     *p++ = ',';
   }

@@ -10,7 +10,8 @@
 //   out.close();                                   // throws OutputError if anything failed
 //
 // CSV: header `t,s,x,y,z,v,q1,q2,q3,e,run`, one line per tick, '\n' line ends, numbers in the
-// shortest form that reads back to the same double (std::to_chars), run as an integer.
+// shortest form that reads back to the same double (the bytes of std::to_chars, written by
+// write_shortest()), run as an integer.
 //
 // Binary layout (all little-endian):
 //   offset 0   8 bytes   magic "SFDSETPT"
@@ -27,6 +28,8 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+
+#include "steadyfeed/shortest_double.hpp"
 
 #include "steadyfeed/program.hpp"
 
@@ -141,12 +144,16 @@ class CsvRowFormatter {
   std::size_t format(const TickRecord& record, char* out) noexcept;
 
  private:
-  // Text of the last value printed in a column; 32 bytes hold any shortest double, and copying
-  // all 32 is cheaper than copying `size`. Starts as 0.0, printed "0".
+  // Bytes of a column's text copied into a row: any shortest double fits, and copying all of
+  // them is cheaper than copying `size`.
+  static constexpr std::size_t copied = 32;
+  static_assert(copied >= shortest_double_max && copied <= shortest_double_room);
+  // Text of the last value printed in a column, with write_shortest()'s scratch room. Starts as
+  // 0.0, printed "0".
   struct Column {
     std::uint64_t bits = 0;
     std::uint32_t size = 1;
-    char text[32] = {'0'};
+    char text[shortest_double_room] = {'0'};
   };
   std::array<Column, std::tuple_size_v<SetpointValues>> columns_;
 };
