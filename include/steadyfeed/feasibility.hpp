@@ -17,7 +17,9 @@
 //    their peaks lie within one grid step of the curvature peak; even when a peak is narrower than
 //    a grid step (turning angles near the reversal threshold) the grid point nearest it holds the
 //    largest grid value and the bracket around it contains the peak, which the search then finds
-//    to 1e-9 of the bracket width.
+//    to 2e-7 of the bracket width (32 steps of 0.618). Near a smooth maximum the value's error is
+//    quadratic in that distance: even the narrowest peak, about 0.04 wide in u at the reversal
+//    threshold, is then known to 1e-12 relative, far inside limit_tolerance.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -87,7 +89,7 @@ constexpr const char* to_string(LimitKind kind) noexcept {
 struct ScanSettings {
   int blend_samples = 64;      // grid intervals per blend, rounded up to an even number >= 2 [-]
   double line_spacing = 0.5;   // largest distance between samples on a line [mm], > 0
-  int refine_iterations = 48;  // golden-section steps per blend peak [-], >= 0
+  int refine_iterations = 32;  // golden-section steps per blend peak [-], >= 0
   bool ramps = true;           // scan(): false evaluates every sample at cruise, a_t = 0 [-]
   double servo_period = 1e-3;  // max_constant_speed(): Ts of the profile, for its ramp margin [s]
 };
@@ -336,12 +338,14 @@ double sample_bound(const PathSample& p, const MachineLimits& lim, double a, dou
 }
 
 template <typename K>
-MaxSpeedResult max_speed_over(const std::vector<PathSample>& samples, const MachineLimits& limits,
-                              double acceleration, double ts, double length) {
+MaxSpeedResult max_speed_over(const PathSample* first, const PathSample* last,
+                              const MachineLimits& limits, double acceleration, double ts,
+                              double length) {
   MaxSpeedResult r;
   r.speed = limits.max_speed;
-  if (!samples.empty()) r.where = samples.front().where;
-  for (const PathSample& p : samples) {
+  if (first != last) r.where = first->where;
+  for (const PathSample* it = first; it != last; ++it) {
+    const PathSample& p = *it;
     LimitKind kind;
     int joint;
     const double v = sample_bound<K>(p, limits, acceleration, ts, length, kind, joint);
@@ -379,13 +383,24 @@ std::vector<PathSample> path_samples(const Path& path, const K& kin,
   detail::check_scan_settings(scan);
   if (path.empty() || !(path.length() > 0))
     throw Error(ErrorKind::input, "cannot scan an empty path");
+  const auto line_intervals = [&](const Segment<double>& seg) {
+    return std::max(1, static_cast<int>(std::ceil(seg.length / scan.line_spacing)));
+  };
+  std::size_t count = 0;  // at most this many samples: one allocation
+  for (const Segment<double>& seg : path.segments()) {
+    if (!(seg.length > 0)) continue;
+    count += seg.kind == SegmentKind::line
+                 ? static_cast<std::size_t>(line_intervals(seg)) + 1
+                 : static_cast<std::size_t>(scan.blend_samples) + 2 + detail::refined_quantities;
+  }
   std::vector<PathSample> out;
+  out.reserve(count);
   PathSample sample;
   for (std::size_t i = 0; i < path.size(); ++i) {
     const Segment<double>& seg = path.segment(i);
     if (!(seg.length > 0)) continue;
     if (seg.kind == SegmentKind::line) {
-      const int n = std::max(1, static_cast<int>(std::ceil(seg.length / scan.line_spacing)));
+      const int n = line_intervals(seg);
       for (int j = 0; j <= n; ++j) {
         if (detail::evaluate_sample(path, kin, i, static_cast<double>(j) / n, sample))
           out.push_back(sample);
@@ -491,7 +506,8 @@ MaxSpeedResult max_constant_speed(const Path& path, const K& kin, const MachineL
   validate(limits);
   detail::check_acceleration(acceleration);
   const std::vector<PathSample> samples = path_samples(path, kin, scan);
-  return detail::max_speed_over<K>(samples, limits, acceleration, scan.servo_period, path.length());
+  return detail::max_speed_over<K>(samples.data(), samples.data() + samples.size(), limits,
+                                   acceleration, scan.servo_period, path.length());
 }
 
 // The constant speed a blend allows by itself.
@@ -515,14 +531,13 @@ std::vector<CornerSpeed> corner_speeds_over(const Path& path,
     while (end < samples.size() && samples[end].where.segment == samples[j].where.segment) ++end;
     const Segment<double>& seg = path.segment(samples[j].where.segment);
     if (seg.kind != SegmentKind::line) {
-      const std::vector<PathSample> own(samples.begin() + static_cast<std::ptrdiff_t>(j),
-                                        samples.begin() + static_cast<std::ptrdiff_t>(end));
       CornerSpeed c;
       c.segment = samples[j].where.segment;
       c.corner = seg.corner;
       if (seg.corner >= 0 && static_cast<std::size_t>(seg.corner) < path.corners().size())
         c.vertex = path.corners()[static_cast<std::size_t>(seg.corner)].vertex;
-      c.max = max_speed_over<K>(own, limits, 0.0, ts, path.length());
+      c.max = max_speed_over<K>(samples.data() + j, samples.data() + end, limits, 0.0, ts,
+                                path.length());
       out.push_back(c);
     }
     j = end;
@@ -636,8 +651,8 @@ SpeedChoice choose_speed(const Path& path, const K& kin, const MachineLimits& li
     return std::binary_search(c.stop_vertices.begin(), c.stop_vertices.end(), v);
   };
   samples.erase(std::remove_if(samples.begin(), samples.end(), is_stop), samples.end());
-  c.max =
-      detail::max_speed_over<K>(samples, limits, acceleration, scan.servo_period, path.length());
+  c.max = detail::max_speed_over<K>(samples.data(), samples.data() + samples.size(), limits,
+                                    acceleration, scan.servo_period, path.length());
   if (policy == SpeedPolicy::max_feasible) {
     c.speed = std::min(requested_speed, c.max.speed);
     c.lowered = c.speed < requested_speed;
