@@ -86,6 +86,17 @@ class BasicPath {
     if (segment.kind == SegmentKind::parabola) fit_inverse(segments_.size() - 1);
   }
 
+  // Makes room for `segments` segments, of which `parabolas` parabolic and `rationals` rational
+  // blends, and `corners` corner records, so that building allocates once. Planning time.
+  void reserve(std::size_t segments, std::size_t parabolas, std::size_t rationals,
+               std::size_t corners) {
+    segments_.reserve(segments);
+    parabolas_.reserve(parabolas);
+    inverses_.reserve(parabolas);
+    tables_.reserve(rationals);
+    corners_.reserve(corners);
+  }
+
   // Adds a corner record and returns its index (for Segment::corner).
   std::int32_t add_corner(const CornerReport& report) {
     corners_.push_back(report);

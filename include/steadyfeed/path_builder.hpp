@@ -189,7 +189,29 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
   const double collinear = settings.collinear_angle_deg * deg;
   const double reversal = settings.reversal_angle_deg * deg;
 
+  // Turning angles first, so that each run's size is known before it is built: one allocation
+  // per array of a run instead of a doubling series of copies (a third of the building time on
+  // a 100 000-point path). atan2 of cross and dot keeps small and near-pi angles accurate,
+  // unlike acos.
+  std::vector<double> turning(pts.size(), 0.0);
+  for (std::size_t j = 1; j + 1 < pts.size(); ++j) {
+    const Eigen::Vector3d d_in = (pts[j] - pts[j - 1]).normalized();
+    const Eigen::Vector3d d_out = (pts[j + 1] - pts[j]).normalized();
+    turning[j] = std::atan2(d_in.cross(d_out).norm(), d_in.dot(d_out));
+  }
+  // Room in `path` for the run that starts at vertex `from` and ends at the next stop.
+  const auto reserve_run = [&](Path& path, std::size_t from) {
+    std::size_t parabolas = 0, rationals = 0, j = from + 1;
+    for (; j + 1 < pts.size() && !(turning[j] > reversal); ++j) {
+      if (turning[j] < collinear) continue;
+      ++(blend_of[origin[j]]->shape == BlendShape::parabola ? parabolas : rationals);
+    }
+    const std::size_t edges = j - from;  // the run's vertices are from..j
+    path.reserve(2 * edges + 1, parabolas, rationals, edges);
+  };
+
   Path run;
+  reserve_run(run, 0);
   Eigen::Vector3d cursor = pts.front();                             // where the next segment starts
   Eigen::Vector3d last_direction = (pts[1] - pts[0]).normalized();  // of the edge being walked
   // Lines start exactly where the previous segment ended and carry their edge's direction.
@@ -200,9 +222,10 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
     run.append(Segment<double>::line(cursor, to, dir));
     cursor = to;
   };
-  auto finish_run = [&]() {
+  auto finish_run = [&](std::size_t next_from) {
     if (!run.empty()) out.runs.push_back(std::move(run));
     run = Path();
+    if (next_from + 1 < pts.size()) reserve_run(run, next_from);
   };
 
   for (std::size_t j = 1; j + 1 < pts.size(); ++j) {
@@ -210,8 +233,7 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
     const double len_in = edge_in.norm(), len_out = edge_out.norm();
     const Eigen::Vector3d d_in = edge_in / len_in, d_out = edge_out / len_out;
     last_direction = d_out;
-    // atan2 of cross and dot keeps small and near-pi angles accurate, unlike acos.
-    const double theta = std::atan2(d_in.cross(d_out).norm(), d_in.dot(d_out));
+    const double theta = turning[j];
     CornerReport report;
     report.vertex = origin[j];
     report.turning_angle = theta;
@@ -227,7 +249,7 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
       ++out.diagnostics.stops;
       add_line(pts[j], d_in);
       run.add_corner(report);
-      finish_run();
+      finish_run(j);
       cursor = pts[j];
       continue;
     }
@@ -255,7 +277,7 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
     out.diagnostics.max_curvature = std::max(out.diagnostics.max_curvature, report.peak_curvature);
   }
   add_line(pts.back(), last_direction);
-  finish_run();
+  finish_run(pts.size());
   return out;
 }
 
