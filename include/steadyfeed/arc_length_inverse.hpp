@@ -13,7 +13,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <complex>
 #include <cstddef>
 #include <limits>
 
@@ -135,15 +134,17 @@ class ArcLengthInverse {
     if (!(a > 0)) return 3;  // constant speed: u(s) is linear
     const double u0 = -a_vec.dot(b_vec) / a;
     const double q = std::sqrt((a_vec + u0 * b_vec).squaredNorm() / a);
-    // Branch point mapped to x in [-1, 1]; rho = |z + sqrt(z - 1) sqrt(z + 1)|, which is at
-    // most |z| + sqrt(|z|^2 + 1): that bound turns sharp corners away without complex math.
-    const double rounding = -std::log(tolerance_eps * std::numeric_limits<Scalar>::epsilon());
-    const double z2 = (2 * u0 - 1) * (2 * u0 - 1) + 4 * q * q;
-    if (!(std::log(std::sqrt(z2) + std::sqrt(z2 + 1)) * (max_terms - 1) >= rounding))
-      return max_terms + 1;
-    const std::complex<double> z(2 * u0 - 1, 2 * q);
-    const double rho = std::abs(z + std::sqrt(z - 1.0) * std::sqrt(z + 1.0));
+    // Branch point z mapped to x in [-1, 1]. The Bernstein ellipse through it has foci -1 and 1,
+    // so its semi-major axis is (|z - 1| + |z + 1|) / 2 and rho = axis + sqrt(axis^2 - 1), the
+    // same as |z + sqrt(z - 1) sqrt(z + 1)| without complex square roots.
+    const double zx = 2 * u0 - 1, zy2 = 4 * q * q;
+    const double axis =
+        (std::sqrt((zx - 1) * (zx - 1) + zy2) + std::sqrt((zx + 1) * (zx + 1) + zy2)) / 2;
+    const double rho = axis + std::sqrt(std::max(axis * axis - 1, 0.0));
     if (!(rho > 1.0)) return max_terms + 1;
+    // -log(tolerance_eps eps): eps = 2^(1 - digits) and tolerance_eps = 32 = 2^5.
+    constexpr double rounding = (std::numeric_limits<Scalar>::digits - 6) * 0.69314718055994531;
+    static_assert(tolerance_eps == 32, "rounding assumes tolerance_eps = 2^5");
     const double n = std::ceil(rounding / std::log(rho)) + 1;
     if (!(n <= max_terms)) return max_terms + 1;
     return std::max(3, static_cast<int>(n));
@@ -197,11 +198,15 @@ class ArcLengthInverse {
           t.chebyshev[k][i] = (i > 0 ? 2 * t.chebyshev[k - 1][i - 1] : 0.0) - t.chebyshev[k - 2][i];
       return t;
     }();
+    // Both sums run over all max_terms entries: the ones past n are exact zeros (in the tables
+    // and in f), which leave every sum bit for bit as it was, and fixed bounds let the compiler
+    // keep the accumulators in vector registers (variable bounds cost twice the whole fit).
     Work cheb{}, mono{};
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k) cheb[k] += tables.series[n][j][k] * f[j];
-    for (int k = n - 1; k >= 0; --k)  // small terms first
-      for (int i = 0; i <= k; ++i) mono[i] += cheb[k] * tables.chebyshev[k][i];
+    const auto& series = tables.series[static_cast<std::size_t>(n)];
+    for (int j = 0; j < max_terms; ++j)
+      for (int k = 0; k < max_terms; ++k) cheb[k] += series[j][k] * f[j];
+    for (int k = max_terms - 1; k >= 0; --k)  // small terms first
+      for (int i = 0; i < max_terms; ++i) mono[i] += cheb[k] * tables.chebyshev[k][i];
     return mono;
   }
 
