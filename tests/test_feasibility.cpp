@@ -354,6 +354,57 @@ TEST(Feasibility, SamplesAreOrderedAndDenseEnough) {
   EXPECT_NEAR(samples.back().where.s, path.length(), 1e-9);
 }
 
+// The scanned peaks of every refined quantity (curvature, |J_i t|, |G_i|) on blends from gentle
+// to nearly reversing agree with an independent search: 20 000 uniform samples of the blend, then
+// a ternary search of 200 steps around the best, with the tangent and curvature computed here.
+TEST(Feasibility, RefinedPeaksMatchADenseSearch) {
+  const LinearDelta delta;
+  for (const double degrees : {20.0, 90.0, 150.0, 170.0, 174.5}) {
+    const double a = degrees * M_PI / 180;
+    const std::vector<Eigen::Vector3d> pts = {
+        {-30, 10, 5}, {0, 10, 5}, {30 * std::cos(a), 10 + 30 * std::sin(a), 5}};
+    const Path path = fx::parabola_path(pts, 4.0);
+    const std::vector<PathSample> samples = path_samples(path, delta);
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      const Segment<double>& seg = path.segment(i);
+      if (seg.kind == SegmentKind::line) continue;
+      const auto quantity = [&](double u, int q) {
+        const auto jet = seg.jet(u);
+        const double speed = jet.first.norm();
+        const Eigen::Vector3d t = jet.first / speed;
+        const Eigen::Vector3d k = (jet.second - jet.second.dot(t) * t) / (speed * speed);
+        Eigen::Vector3d jt, g;
+        EXPECT_EQ(delta.tangent_terms(jet.point, t, k, jt, g), KinematicsStatus::ok);
+        return q == 0 ? k.norm() : q <= 3 ? std::fabs(jt(q - 1)) : std::fabs(g(q - 4));
+      };
+      for (int q = 0; q < 7; ++q) {
+        constexpr int n = 20000;
+        int best = 0;
+        for (int j = 1; j <= n; ++j) {
+          if (quantity(static_cast<double>(j) / n, q) > quantity(static_cast<double>(best) / n, q))
+            best = j;
+        }
+        double lo = std::max(0, best - 1) / static_cast<double>(n);
+        double hi = std::min(n, best + 1) / static_cast<double>(n);
+        for (int step = 0; step < 200; ++step) {
+          const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+          (quantity(m1, q) < quantity(m2, q) ? lo : hi) =
+              quantity(m1, q) < quantity(m2, q) ? m1 : m2;
+        }
+        const double reference = std::max({quantity(lo, q), quantity(0.0, q), quantity(1.0, q)});
+        double scanned = 0;
+        for (const PathSample& p : samples) {
+          if (p.where.segment != i) continue;
+          scanned = std::max(scanned, q == 0   ? p.curvature.norm()
+                                      : q <= 3 ? std::fabs(p.jt(q - 1))
+                                               : std::fabs(p.g(q - 4)));
+        }
+        EXPECT_NEAR(scanned, reference, 1e-10 * reference) << degrees << " degrees, quantity " << q;
+      }
+    }
+  }
+}
+
 TEST(Feasibility, SlowCornersBecomeStops) {
   // Three corners of different sharpness.
   const std::vector<Eigen::Vector3d> pts = {

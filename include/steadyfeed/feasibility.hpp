@@ -17,9 +17,9 @@
 //    their peaks lie within one grid step of the curvature peak; even when a peak is narrower than
 //    a grid step (turning angles near the reversal threshold) the grid point nearest it holds the
 //    largest grid value and the bracket around it contains the peak, which the search then finds
-//    to 2e-7 of the bracket width (32 steps of 0.618). Near a smooth maximum the value's error is
-//    quadratic in that distance: even the narrowest peak, about 0.04 wide in u at the reversal
-//    threshold, is then known to 1e-12 relative, far inside limit_tolerance.
+//    to 1e-5 of the bracket width (24 steps of 0.618), 3e-7 in u. Near a smooth maximum the
+//    value's error is quadratic in that distance: even the narrowest peak, about 0.04 wide in u at
+//    the reversal threshold, is then known to 1e-10 relative, inside limit_tolerance.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -89,7 +89,7 @@ constexpr const char* to_string(LimitKind kind) noexcept {
 struct ScanSettings {
   int blend_samples = 64;      // grid intervals per blend, rounded up to an even number >= 2 [-]
   double line_spacing = 0.5;   // largest distance between samples on a line [mm], > 0
-  int refine_iterations = 32;  // golden-section steps per blend peak [-], >= 0
+  int refine_iterations = 24;  // golden-section steps per blend peak [-], >= 0
   bool ramps = true;           // scan(): false evaluates every sample at cruise, a_t = 0 [-]
   double servo_period = 1e-3;  // max_constant_speed(): Ts of the profile, for its ramp margin [s]
 };
@@ -408,8 +408,14 @@ std::vector<PathSample> path_samples(const Path& path, const K& kin,
     } else {
       const std::size_t first = out.size();
       detail::blend_samples(path, kin, i, scan, out);
-      std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
-                [](const PathSample& a, const PathSample& b) { return a.where.u < b.where.u; });
+      // The grid is in order already: only the few refined peaks after it move into place.
+      const auto by_u = [](const PathSample& a, const PathSample& b) {
+        return a.where.u < b.where.u;
+      };
+      const auto begin = out.begin() + static_cast<std::ptrdiff_t>(first);
+      for (auto it = begin + 1; it < out.end(); ++it) {
+        if (by_u(*it, *(it - 1))) std::rotate(std::upper_bound(begin, it, *it, by_u), it, it + 1);
+      }
     }
   }
   return out;
