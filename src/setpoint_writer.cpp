@@ -121,28 +121,40 @@ std::size_t CsvRowFormatter::format(const TickRecord& r, char* out) noexcept {
 std::size_t CsvRowFormatter::format(const SetpointValues& values, std::uint64_t run,
                                     char* out) noexcept {
   constexpr std::size_t first_joint = 6, first_position = 2;
+  // The longest row up to its last double column, plus write_shortest()'s room there.
+  static_assert((std::tuple_size_v<SetpointValues> - 1) * (shortest_double_max + 1) +
+                    shortest_double_room <=
+                max_csv_row);
+  // Texts the previous row printed, saved now that its stores are long done.
+  for (Column& column : columns_) {
+    if (column.from) std::memcpy(column.text, column.from, copied);
+    column.from = nullptr;
+  }
   char* p = out;
   for (std::size_t k = 0; k < values.size(); ++k) {
     std::uint64_t bits;
     std::memcpy(&bits, &values[k], sizeof bits);
     Column& column = columns_[k];
-    if (bits != column.bits) {
+    if (bits == column.bits) {
+      std::memcpy(p, column.text, copied);
+    } else {
       // A joint equal to its Cartesian coordinate (a Cartesian machine) takes that column's text,
-      // printed a moment ago; anything else is printed.
+      // printed a few columns ago; anything else is printed.
       const Column* same = nullptr;
       if (k >= first_joint && k < first_joint + 3) {
         const Column& position = columns_[k - first_joint + first_position];
         if (bits == position.bits) same = &position;
       }
       if (same) {
-        std::memcpy(column.text, same->text, copied);
+        // This row's text may be fewer than `copied` bytes back: the ranges can overlap.
+        std::memmove(p, same->from ? same->from : same->text, copied);
         column.size = same->size;
       } else {
-        column.size = static_cast<std::uint32_t>(write_shortest(column.text, values[k]) - column.text);
+        column.size = static_cast<std::uint32_t>(write_shortest(p, values[k]) - p);
       }
       column.bits = bits;
+      column.from = p;
     }
-    std::memcpy(p, column.text, copied);
     p += column.size;
     *p++ = ',';
   }

@@ -126,6 +126,12 @@ std::vector<TickRecord> repeating_records(std::size_t count, unsigned seed) {
       else if (dice == 4)
         *now[k] = -was[k];  // its negative: -0 after 0, 0 after -0
     }
+    // A Cartesian machine's joints are its position; short texts ("0", "1") put the joints'
+    // copies of x, y, z within a few bytes of them.
+    if (rng() % 3 == 0) {
+      if (rng() % 2 == 0) r.position = {0.0, 1.0, -0.0};
+      r.joints = r.position;
+    }
   }
   return records;
 }
@@ -148,15 +154,17 @@ TEST(CsvRowFormatter, RememberedColumnsGiveTheSameRowsAsPlainPrinting) {
   const std::vector<TickRecord> records = repeating_records(50000, 11);
   steadyfeed::CsvRowFormatter formatter;
   char remembered[steadyfeed::max_csv_row], fresh[steadyfeed::max_csv_row];
-  std::size_t copies = 0;
+  std::size_t copies = 0, joint_copies = 0;
   for (std::size_t i = 0; i < records.size(); ++i) {
     const std::size_t a = formatter.format(records[i], remembered);
     const std::size_t b = steadyfeed::format_csv_row(records[i], fresh);
     ASSERT_EQ(std::string(remembered, a), reference_row(records[i])) << "row " << i;
     ASSERT_EQ(std::string(fresh, b), reference_row(records[i])) << "row " << i;
     if (i > 0 && bits(records[i].position.z()) == bits(records[i - 1].position.z())) ++copies;
+    if (bits(records[i].joints.x()) == bits(records[i].position.x())) ++joint_copies;
   }
-  EXPECT_GT(copies, records.size() / 4);  // the case under test did occur
+  EXPECT_GT(copies, records.size() / 4);  // the cases under test did occur
+  EXPECT_GT(joint_copies, records.size() / 4);
 }
 
 // Row counts around the block size and the ring depth: empty, one, partial, exact, many.

@@ -135,6 +135,10 @@ std::size_t format_csv_row(const TickRecord& record, char* out) noexcept;
 // column's last value and text: printing costs more than planning a row, and in a stream many
 // values repeat the row above (z within a layer, the cruise speed), or, on a Cartesian machine,
 // the joints repeat x, y, z; those are copied, bit-identical values only, so -0 stays "-0".
+// A value printed is printed straight into the row, and its text is saved from there at the
+// start of the next call (copying it at once would wait for the bytes just stored): so the row
+// a call wrote must stay unchanged until the next call. Writing it out and reusing the buffer
+// afterwards is fine.
 class CsvRowFormatter {
  public:
   // Formats the row of `values` and `run` into `out` (at least max_csv_row bytes); returns its
@@ -148,12 +152,13 @@ class CsvRowFormatter {
   // them is cheaper than copying `size`.
   static constexpr std::size_t copied = 32;
   static_assert(copied >= shortest_double_max && copied <= shortest_double_room);
-  // Text of the last value printed in a column, with write_shortest()'s scratch room. Starts as
-  // 0.0, printed "0".
+  // The last value of a column and its text: in `text`, or still in the previous row at `from`.
+  // Starts as 0.0, printed "0".
   struct Column {
     std::uint64_t bits = 0;
     std::uint32_t size = 1;
-    char text[shortest_double_room] = {'0'};
+    const char* from = nullptr;
+    char text[copied] = {'0'};
   };
   std::array<Column, std::tuple_size_v<SetpointValues>> columns_;
 };
