@@ -493,7 +493,8 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
   TickRecord record;
   record.run = stats.index;
   record.kind = run.kind;
-  bool have_prev = false;
+  bool have_prev = false, have_prev_arc = false;
+  double prev_arc = 0;  // path arc length at prev, when have_prev_arc [mm]
   while (!stepper.done()) {
     stepper.step(sp);
     const KinematicsStatus status =
@@ -544,13 +545,20 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
 
     // Ripple over cruise ticks: distance along the path between consecutive setpoints, the
     // chord within one line segment, the path's arc length otherwise.
+    // The path arc length at a setpoint is computed once, kept for the next tick: on slicer
+    // output most cruise ticks lie on blends, where each costs a quadrature.
+    bool have_arc = false;
+    double arc = 0;
     if (have_prev && cruise && prev.t >= profile.cruise_begin() && sp.t <= profile.cruise_end()) {
       double ds;
       if (sp.segment == prev.segment && path.segment(sp.segment).kind == SegmentKind::line) {
         ds = (sp.position - prev.position).norm();
       } else {
-        ds = path.segment(sp.segment).start + path.arc_length(sp.segment, sp.u) -
-             path.segment(prev.segment).start - path.arc_length(prev.segment, prev.u);
+        if (!have_prev_arc)
+          prev_arc = path.segment(prev.segment).start + path.arc_length(prev.segment, prev.u);
+        arc = path.segment(sp.segment).start + path.arc_length(sp.segment, sp.u);
+        have_arc = true;
+        ds = arc - prev_arc;
       }
       stats.ripple = std::max(stats.ripple, std::fabs(ds / step_length - 1));
       ++stats.cruise_ticks;
@@ -559,6 +567,8 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
     ++stats.ticks;
     prev = sp;
     have_prev = true;
+    have_prev_arc = have_arc;
+    prev_arc = arc;
   }
 }
 
