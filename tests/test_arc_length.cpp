@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <vector>
 
 #include "reference.hpp"
 #include "steadyfeed/arc_length.hpp"
@@ -55,6 +56,31 @@ TEST(ArcLength, QuadraticCornerBlendsAllAngles) {
     const Eigen::Vector3d v(3, 4, 5);
     expect_quadratic_matches(v - Eigen::Vector3d(1, 0, 0), v,
                              v + Eigen::Vector3d(std::cos(t), std::sin(t), 0), 1e-12, "corner");
+  }
+}
+
+// The one-sweep grid of QuadraticArcLength (the feasibility scan's) against the long-double
+// reference at every grid point, for corners from nearly straight to nearly reversing (the
+// closed form and every quadrature rule) and grid sizes on both sides of the panel threshold.
+TEST(ArcLength, QuadraticGridMatchesReferenceAtEveryPoint) {
+  const Eigen::Vector3d v(3, 4, 5);
+  for (const double deg : {0.5, 5.0, 20.0, 60.0, 120.0, 175.0}) {
+    const double t = deg * M_PI / 180;
+    const QuadraticBezier<3> b(v - Eigen::Vector3d(1, 0, 0), v,
+                               v + 0.7 * Eigen::Vector3d(std::cos(t), std::sin(t), 0));
+    const steadyfeed::QuadraticArcLength<3, double> arc(b);
+    const auto poly = ref::to_ref(b.control_points());
+    const long double total = ref::bezier_length(poly, 1);
+    for (const int n : {1, 2, 31, 32, 64}) {
+      std::vector<double> grid(static_cast<std::size_t>(n) + 1, -1.0);
+      arc.at_grid(n, grid.data());
+      EXPECT_EQ(grid.back(), arc(1.0)) << deg << " degrees, n " << n;
+      for (int j = 0; j <= n; ++j) {
+        const long double want = ref::bezier_length(poly, static_cast<long double>(j) / n);
+        EXPECT_LE(std::fabs(grid[static_cast<std::size_t>(j)] - want), 1e-14 * total)
+            << deg << " degrees, n " << n << ", j " << j;
+      }
+    }
   }
 }
 

@@ -86,6 +86,27 @@ class QuadraticArcLength {
     }
   }
 
+  // Arc lengths at u = j / n for j = 0..n into out[0..n] [mm], n >= 1: operator()'s values to
+  // rounding in one sweep. Where a quadrature rule is in use the speed's roots lie a parameter
+  // unit or more away, so with n >= 32 panels a 4-point rule per panel is exact to 1e-17 and
+  // the panels are summed; otherwise each point is evaluated. out[n] is operator()(1) exactly.
+  void at_grid(int n, Scalar* out) const noexcept {
+    out[0] = 0;
+    if (rule_ == Rule::closed || n < 32) {
+      for (int j = 1; j <= n; ++j)
+        out[j] = (*this)(static_cast<Scalar>(j) / static_cast<Scalar>(n));
+      return;
+    }
+    const auto speed = [&](Scalar t) { return Scalar(2) * (a_vec_ + t * b_vec_).norm(); };
+    Scalar sum = 0;
+    for (int j = 1; j < n; ++j) {
+      sum += gauss_legendre<4, Scalar>(speed, static_cast<Scalar>(j - 1) / static_cast<Scalar>(n),
+                                       static_cast<Scalar>(j) / static_cast<Scalar>(n));
+      out[j] = sum;
+    }
+    out[n] = (*this)(Scalar(1));
+  }
+
   // Parametric speed |b'(u)| [mm], cheaper than a full evaluation of the curve.
   Scalar speed(Scalar u) const noexcept { return Scalar(2) * (a_vec_ + u * b_vec_).norm(); }
 

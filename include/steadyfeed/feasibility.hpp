@@ -152,7 +152,8 @@ namespace detail {
 
 // Position, unit tangent and curvature vector at u of segment i; false at a zero-speed point.
 // `with_length` false leaves where.s unset, for the peak searches that compare only the
-// scanned quantities (the arc length is the costly part of a sample).
+// scanned quantities and for the blend grid, whose lengths come from one sweep (the arc length
+// is the costly part of a sample).
 template <typename K>
 bool evaluate_sample(const Path& path, const K& kin, std::size_t i, double u, PathSample& out,
                      bool with_length = true) {
@@ -191,14 +192,21 @@ inline double refined_quantity(const PathSample& s, int q) {
 }
 
 // Appends the samples of blend segment i: an even uniform grid, then golden-section maxima.
+// `lengths` is scratch for the grid's arc lengths, which come from one sweep.
 template <typename K>
 void blend_samples(const Path& path, const K& kin, std::size_t i, const ScanSettings& scan,
-                   std::vector<PathSample>& out) {
+                   std::vector<PathSample>& out, std::vector<double>& lengths) {
   const int n = std::max(2, scan.blend_samples + (scan.blend_samples % 2));
   const std::size_t first = out.size();
+  lengths.resize(static_cast<std::size_t>(n) + 1);
+  path.grid_arc_lengths(i, n, lengths.data());
+  const double start = path.segment(i).start;
   PathSample sample;
   for (int j = 0; j <= n; ++j) {
-    if (evaluate_sample(path, kin, i, static_cast<double>(j) / n, sample)) out.push_back(sample);
+    if (evaluate_sample(path, kin, i, static_cast<double>(j) / n, sample, false)) {
+      sample.where.s = start + lengths[static_cast<std::size_t>(j)];
+      out.push_back(sample);
+    }
   }
   const std::size_t grid_end = out.size();
   if (grid_end - first < 3) return;
@@ -320,8 +328,10 @@ double sample_bound(const PathSample& p, const MachineLimits& lim, double a, dou
     LimitBound b;
     b.cruise = std::sqrt(ratio_or_inf(lim.max_joint_acceleration, g));
     b.ramp_ok_at_zero = a * jt <= lim.max_joint_acceleration;
-    b.ramp =
-        b.ramp_ok_at_zero ? std::sqrt(ratio_or_inf(lim.max_joint_acceleration - a * jt, g)) : 0.0;
+    // Without ramps (a = 0, the corner speeds) combined_bound() never reads b.ramp.
+    b.ramp = a > 0 && b.ramp_ok_at_zero
+                 ? std::sqrt(ratio_or_inf(lim.max_joint_acceleration - a * jt, g))
+                 : 0.0;
     consider(combined_bound(b, p.where.s, length, a, ts), LimitKind::joint_acceleration, i);
   }
   const double kappa = p.curvature.norm();
@@ -329,7 +339,7 @@ double sample_bound(const PathSample& p, const MachineLimits& lim, double a, dou
   b.cruise = std::sqrt(ratio_or_inf(lim.max_acceleration, kappa));
   b.ramp_ok_at_zero = a <= lim.max_acceleration;
   // |w^2 k + a t| = sqrt(w^4 kappa^2 + a^2) since k is normal to t.
-  b.ramp = b.ramp_ok_at_zero
+  b.ramp = a > 0 && b.ramp_ok_at_zero
                ? std::sqrt(ratio_or_inf(
                      std::sqrt((lim.max_acceleration - a) * (lim.max_acceleration + a)), kappa))
                : 0.0;
@@ -395,6 +405,7 @@ std::vector<PathSample> path_samples(const Path& path, const K& kin,
   }
   std::vector<PathSample> out;
   out.reserve(count);
+  std::vector<double> lengths;
   PathSample sample;
   for (std::size_t i = 0; i < path.size(); ++i) {
     const Segment<double>& seg = path.segment(i);
@@ -407,7 +418,7 @@ std::vector<PathSample> path_samples(const Path& path, const K& kin,
       }
     } else {
       const std::size_t first = out.size();
-      detail::blend_samples(path, kin, i, scan, out);
+      detail::blend_samples(path, kin, i, scan, out, lengths);
       // The grid is in order already: only the few refined peaks after it move into place.
       const auto by_u = [](const PathSample& a, const PathSample& b) {
         return a.where.u < b.where.u;

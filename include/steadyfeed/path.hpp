@@ -134,6 +134,18 @@ class BasicPath {
     }
   }
 
+  // Arc lengths from the start of segment i at u = j / n, j = 0..n, into out[0..n] [mm]: the
+  // values of arc_length(i, j / n) to rounding, in one sweep (planning: the feasibility grid).
+  void grid_arc_lengths(std::size_t i, int n, Scalar* out) const noexcept {
+    const Segment<Scalar>& seg = segments_[i];
+    if (seg.kind == SegmentKind::parabola) {
+      parabolas_[static_cast<std::size_t>(seg.table)].at_grid(n, out);
+      return;
+    }
+    for (int j = 0; j <= n; ++j)
+      out[j] = arc_length(i, static_cast<Scalar>(j) / static_cast<Scalar>(n));
+  }
+
   // Parametric speed |d point / du| of segment i at u [mm].
   Scalar speed(std::size_t i, Scalar u) const noexcept {
     const Segment<Scalar>& seg = segments_[i];
