@@ -14,8 +14,8 @@ constexpr std::size_t shortest_double_room = 48;
 
 // Writes `value` at `out` exactly as std::to_chars(out, out + 32, value) does: the shortest
 // digits that round-trip, in fixed or scientific notation, whichever is shorter (fixed on a
-// tie); returns one past the last character (at most shortest_double_max on). `out` must have
-// shortest_double_room writable bytes; what follows the text is scratch. No terminator.
+// tie); returns one past the last character, at most shortest_double_max bytes from `out`.
+// `out` must have shortest_double_room writable bytes; past the text is scratch. No terminator.
 char* write_shortest(char* out, double value) noexcept;
 
 }  // namespace steadyfeed
