@@ -200,7 +200,7 @@ class ArcLengthInverse {
     }();
     // Both sums run over all max_terms entries: the ones past n are exact zeros (in the tables
     // and in f), which leave every sum bit for bit as it was, and fixed bounds let the compiler
-    // keep the accumulators in vector registers (variable bounds cost twice the whole fit).
+    // unroll them with the accumulators in vector registers.
     Work cheb{}, mono{};
     const auto& series = tables.series[static_cast<std::size_t>(n)];
     for (int j = 0; j < max_terms; ++j)
