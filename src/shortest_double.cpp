@@ -14,7 +14,8 @@ namespace steadyfeed {
 // divisions; on planner_cli's output that was half of all CPU time. fmt's Dragonbox gives the
 // same shortest, nearest digits (checked against to_chars in the tests) in less time; its entry
 // point is in fmt's detail namespace (fmt 9, Debian 12's), not its stable API. The 17
-// digit positions are then filled as three independent groups, and the text is assembled with
+// digit positions are then filled as three independent groups (a fifth fewer instructions here
+// than fmt::format_int and a copy, by callgrind on planner_cli), and the text is assembled with
 // copies of fixed size into `out`'s room, so nothing waits on a length; the layout is to_chars'
 // own choice between %f and %e, so the bytes do not change.
 namespace {
