@@ -121,7 +121,9 @@ int main(int argc, char** argv) {
     ProgramSettings settings = program_settings(config, input_name);
     settings.strict = strict;
 
-    out.emplace(output == "-" ? FileOutput::standard_output() : FileOutput(output));
+    const FileWriteMode mode =
+        config.output.direct_io ? FileWriteMode::direct : FileWriteMode::buffered;
+    out.emplace(output == "-" ? FileOutput::standard_output() : FileOutput(output, mode));
     std::optional<ThreadedCsvWriter> csv_writer;
     std::optional<BinaryWriter> bin_writer;
     TickSink* writer;

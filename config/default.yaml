@@ -84,3 +84,7 @@ gcode:
 output:
   # Setpoint stream format [-]: csv (text, one line per tick) or bin (packed doubles).
   format: csv
+  # Write -o FILE with O_DIRECT, past the page cache, where the file system allows it [-]: true
+  # or false. A long program's CSV runs to gigabytes, and copying those into the cache costs a
+  # core-second per 500 MB on a small machine; false writes through the cache as usual.
+  direct_io: true

@@ -1,6 +1,7 @@
 # Planning-time code that allocates and may throw; never called per servo tick.
 add_library(steadyfeed_io STATIC
   config.cpp
+  direct_file_writer.cpp
   gcode_arc.cpp
   gcode_lexer.cpp
   gcode_reader.cpp

@@ -47,7 +47,7 @@ bool operator==(const GcodeConfig& a, const GcodeConfig& b) {
 }
 
 bool operator==(const OutputConfig& a, const OutputConfig& b) {
-  return a.format == b.format;
+  return a.format == b.format && a.direct_io == b.direct_io;
 }
 
 bool operator==(const Config& a, const Config& b) {
@@ -369,6 +369,7 @@ const std::vector<Entry>& entries() {
     t.push_back(enum_entry<OutputFormat>("output.format",
                                          [](auto& c) -> auto& { return c.output.format; },
                                          {{"csv", OutputFormat::csv}, {"bin", OutputFormat::bin}}));
+    t.push_back(bool_entry("output.direct_io", [](auto& c) -> auto& { return c.output.direct_io; }));
     return t;
   }();
   return table;

@@ -1,5 +1,7 @@
 #include "steadyfeed/setpoint_writer.hpp"
 
+#include "direct_file_writer.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -32,12 +34,15 @@ void put_le32(std::string& out, std::uint32_t value) {
 FileOutput::FileOutput(int fd, std::string name, bool owned)
     : fd_(fd), owned_(owned), name_(std::move(name)), buffer_(buffer_size, '\0') {}
 
-FileOutput::FileOutput(const std::string& path) : FileOutput(-1, path, true) {
+FileOutput::FileOutput(const std::string& path, FileWriteMode mode) : FileOutput(-1, path, true) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw OutputError(system_message("cannot open output", path, errno));
   // Only a regular file may be removed after an error, never a device such as /dev/null.
   struct stat info;
   removable_ = ::fstat(fd_, &info) == 0 && S_ISREG(info.st_mode);
+  // The delegated constructor has run, so the destructor closes fd_ if this throws.
+  if (mode == FileWriteMode::direct && removable_)
+    direct_ = detail::DirectFileWriter::start(fd_, name_);
 }
 
 FileOutput FileOutput::standard_output() {
@@ -51,9 +56,11 @@ FileOutput::FileOutput(FileOutput&& other) noexcept
       name_(std::move(other.name_)),
       buffer_(std::move(other.buffer_)),
       used_(std::exchange(other.used_, 0)),
-      bytes_(other.bytes_) {}
+      bytes_(other.bytes_),
+      direct_(std::move(other.direct_)) {}
 
 FileOutput::~FileOutput() {
+  direct_.reset();  // its thread may still be writing to fd_
   if (fd_ >= 0 && owned_) ::close(fd_);
 }
 
@@ -72,6 +79,10 @@ void FileOutput::write_all(const char* data, std::size_t size) {
 void FileOutput::write(const char* data, std::size_t size) {
   if (fd_ < 0) throw OutputError("output '" + name_ + "' is closed");
   bytes_ += size;
+  if (direct_) {
+    direct_->write(data, size);
+    return;
+  }
   if (used_ + size > buffer_.size()) {
     flush();
     if (size >= buffer_.size()) {
@@ -84,6 +95,11 @@ void FileOutput::write(const char* data, std::size_t size) {
 }
 
 void FileOutput::flush() {
+  if (direct_) {
+    // finish() has written everything or failed; either way the stream is buffered from here.
+    const std::unique_ptr<detail::DirectFileWriter> direct = std::move(direct_);
+    direct->finish();
+  }
   if (used_ == 0) return;
   const std::size_t n = used_;
   used_ = 0;
@@ -102,6 +118,7 @@ void FileOutput::close() {
 }
 
 void FileOutput::discard() noexcept {
+  direct_.reset();
   if (!owned_) return;
   if (fd_ >= 0) ::close(std::exchange(fd_, -1));
   used_ = 0;

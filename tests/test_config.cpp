@@ -171,6 +171,7 @@ std::vector<OverrideCase> override_cases() {
       {"gcode.skip_malformed", "true", [](const Config& c) { return c.gcode.skip_malformed; }},
       {"output.format", "bin",
        [](const Config& c) { return c.output.format == OutputFormat::bin; }},
+      {"output.direct_io", "false", [](const Config& c) { return !c.output.direct_io; }},
   };
 }
 

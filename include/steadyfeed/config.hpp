@@ -116,6 +116,8 @@ struct GcodeConfig {
 struct OutputConfig {
   // Stream format [-].
   OutputFormat format = OutputFormat::csv;
+  // Write an output file (-o FILE) with O_DIRECT, bypassing the page cache (FileWriteMode) [-].
+  bool direct_io = true;
 };
 
 // Everything planner_cli can be configured with; the defaults equal config/default.yaml.

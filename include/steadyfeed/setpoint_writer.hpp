@@ -26,6 +26,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -63,6 +64,19 @@ class ByteSink {
   virtual void flush() = 0;
 };
 
+namespace detail {
+class DirectFileWriter;
+}
+
+// How FileOutput hands bytes to a regular file.
+enum class FileWriteMode : std::uint8_t {
+  buffered,  // write(2) through the page cache
+  // O_DIRECT writes of 4 MiB aligned chunks from a background thread, bypassing the page cache:
+  // for streams of gigabytes, whose copy into the cache would otherwise cost about a core-second
+  // per 500 MB. Falls back to buffered where the file system refuses O_DIRECT, and for devices.
+  direct,
+};
+
 // A file (or standard output) written through a fixed buffer with POSIX write(2), every call's
 // result checked.
 class FileOutput final : public ByteSink {
@@ -71,7 +85,7 @@ class FileOutput final : public ByteSink {
   static constexpr std::size_t buffer_size = 1 << 16;
 
   // Creates or truncates `path`. Throws OutputError naming the path and the system error.
-  explicit FileOutput(const std::string& path);
+  explicit FileOutput(const std::string& path, FileWriteMode mode = FileWriteMode::buffered);
   // Standard output (descriptor 1); it is flushed but not closed by close().
   static FileOutput standard_output();
   // Closes without throwing if close() was not called (errors are then lost).
@@ -82,6 +96,8 @@ class FileOutput final : public ByteSink {
   FileOutput& operator=(const FileOutput&) = delete;
 
   void write(const char* data, std::size_t size) override;
+  // In direct mode this writes everything and goes on buffered, since O_DIRECT needs aligned
+  // offsets.
   void flush() override;
   // Flushes and closes; throws OutputError if that or any earlier write failed.
   void close();
@@ -92,6 +108,8 @@ class FileOutput final : public ByteSink {
   const std::string& name() const noexcept { return name_; }
   // Bytes handed to write() so far [bytes].
   std::uint64_t bytes() const noexcept { return bytes_; }
+  // True when direct mode was asked for and the file system accepted O_DIRECT (until flush()).
+  bool direct() const noexcept { return direct_ != nullptr; }
 
  private:
   FileOutput(int fd, std::string name, bool owned);
@@ -104,6 +122,7 @@ class FileOutput final : public ByteSink {
   std::string buffer_;
   std::size_t used_ = 0;
   std::uint64_t bytes_ = 0;
+  std::unique_ptr<detail::DirectFileWriter> direct_;  // direct mode's writer, or null
 };
 
 // Collects the bytes in memory (tests, benchmarks).

@@ -80,7 +80,7 @@ void BM_cli_csv(benchmark::State& state) {
   std::int64_t rows = 0;
   std::uint64_t bytes = 0;
   for (auto _ : state) {
-    FileOutput out(path);
+    FileOutput out(path, config.output.direct_io ? FileWriteMode::direct : FileWriteMode::buffered);
     Writer writer(out);
     ProgramPlanner planner(program_settings(config, "10MB.gcode"), machine, writer);
     GcodeReader reader(parse_options(config));
