@@ -357,14 +357,14 @@ TEST(Feasibility, SamplesAreOrderedAndDenseEnough) {
 // The scanned peaks of every refined quantity (curvature, |J_i t|, |G_i|) on blends from gentle
 // to nearly reversing agree with an independent search: 20 000 uniform samples of the blend, then
 // a ternary search of 200 steps around the best, with the tangent and curvature computed here.
-TEST(Feasibility, RefinedPeaksMatchADenseSearch) {
-  const LinearDelta delta;
+template <typename K>
+void expect_refined_peaks_match_a_dense_search(const K& kin) {
   for (const double degrees : {20.0, 90.0, 150.0, 170.0, 174.5}) {
     const double a = degrees * M_PI / 180;
     const std::vector<Eigen::Vector3d> pts = {
         {-30, 10, 5}, {0, 10, 5}, {30 * std::cos(a), 10 + 30 * std::sin(a), 5}};
     const Path path = fx::parabola_path(pts, 4.0);
-    const std::vector<PathSample> samples = path_samples(path, delta);
+    const std::vector<PathSample> samples = path_samples(path, kin);
     for (std::size_t i = 0; i < path.size(); ++i) {
       const Segment<double>& seg = path.segment(i);
       if (seg.kind == SegmentKind::line) continue;
@@ -374,7 +374,7 @@ TEST(Feasibility, RefinedPeaksMatchADenseSearch) {
         const Eigen::Vector3d t = jet.first / speed;
         const Eigen::Vector3d k = (jet.second - jet.second.dot(t) * t) / (speed * speed);
         Eigen::Vector3d jt, g;
-        EXPECT_EQ(delta.tangent_terms(jet.point, t, k, jt, g), KinematicsStatus::ok);
+        EXPECT_EQ(kin.tangent_terms(jet.point, t, k, jt, g), KinematicsStatus::ok);
         return q == 0 ? k.norm() : q <= 3 ? std::fabs(jt(q - 1)) : std::fabs(g(q - 4));
       };
       for (int q = 0; q < 7; ++q) {
@@ -403,6 +403,43 @@ TEST(Feasibility, RefinedPeaksMatchADenseSearch) {
       }
     }
   }
+}
+
+TEST(Feasibility, RefinedPeaksMatchADenseSearch) {
+  expect_refined_peaks_match_a_dense_search(LinearDelta{});
+  expect_refined_peaks_match_a_dense_search(Cartesian{});
+}
+
+// The peak search on functions with a known maximum: curvature-like peaks 1 / (1 + d^2)^1.5,
+// d = (u - c) / width, from the narrowest a blend can have to flat, centred on a grid point or
+// between grid points or one grid step from the bracket's end, started from a 64-interval grid.
+TEST(Feasibility, PeakSearchFindsKnownMaxima) {
+  for (const double width : {1.0, 0.1, 0.04, 0.01}) {
+    for (const double centre : {0.5, 0.51, 0.4937, 0.25 + 0.9 / 64}) {
+      int calls = 0;
+      const auto f = [&](double u) {
+        ++calls;
+        const double d = (u - centre) / width;
+        return 1 / std::pow(1 + d * d, 1.5);
+      };
+      const double h = 1.0 / 64, j = std::round(centre / h);
+      const detail::Probe left{(j - 1) * h, f((j - 1) * h)}, mid{j * h, f(j * h)},
+          right{(j + 1) * h, f((j + 1) * h)};
+      calls = 0;
+      const double u = detail::refine_maximum(f, left, mid, right, ScanSettings{}.refine_iterations);
+      EXPECT_NEAR(u, centre, 3 * detail::refine_tolerance) << width << " " << centre;
+      EXPECT_NEAR(f(u), 1.0, 1e-10) << width << " " << centre;
+      EXPECT_LE(calls, 12) << "a smooth peak should take a handful of calls: " << width;
+    }
+  }
+  // The cap on calls holds even for a function that gives parabolas nothing to work with.
+  int calls = 0;
+  const auto steps = [&](double u) {
+    ++calls;
+    return -std::floor(std::fabs(u - 0.3) * 1e6);
+  };
+  detail::refine_maximum(steps, {0.2, steps(0.2)}, {0.3, steps(0.3)}, {0.4, steps(0.4)}, 5);
+  EXPECT_LE(calls, 3 + 5);
 }
 
 TEST(Feasibility, SlowCornersBecomeStops) {

@@ -8,8 +8,9 @@
 //    t is constant and k = 0; J_i t and G_i change only with the position, on the scale of the
 //    machine (arm length, tower radius: about 100 mm on a delta), so 0.5 mm spacing resolves them;
 //  - blends at blend_samples + 1 points uniform in u (an even count, so u = 1/2 is one of them),
-//    then, for every scanned quantity (curvature, |J_i t|, |G_i| of each joint), a golden-section
-//    search for its maximum in the bracket of the two grid neighbours of its largest grid value.
+//    then, for every scanned quantity (curvature, |J_i t|, |G_i| of each joint), a search for its
+//    maximum (Brent's method, refine_maximum()) in the bracket of the two grid neighbours of its
+//    largest grid value.
 //    Why the peak cannot be missed: for the symmetric blends the path builder makes, |b'(u)|^2 is
 //    a quadratic in u, smallest at u = 1/2, and |b' x b''| is constant for a parabola, so the
 //    curvature is unimodal with its peak at u = 1/2, which is a grid point. The joint terms are
@@ -17,9 +18,9 @@
 //    their peaks lie within one grid step of the curvature peak; even when a peak is narrower than
 //    a grid step (turning angles near the reversal threshold) the grid point nearest it holds the
 //    largest grid value and the bracket around it contains the peak, which the search then finds
-//    to 1e-5 of the bracket width (24 steps of 0.618), 3e-7 in u. Near a smooth maximum the
-//    value's error is quadratic in that distance: even the narrowest peak, about 0.04 wide in u at
-//    the reversal threshold, is then known to 1e-10 relative, inside limit_tolerance.
+//    to about 2e-7 in u (refine_tolerance), in 3 to 8 evaluations on smooth peaks. Near a smooth
+//    maximum the value's error is quadratic in that distance: even the narrowest peak, about 0.04
+//    wide in u at the reversal threshold, is then known to 1e-10 relative, inside limit_tolerance.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -89,7 +90,7 @@ constexpr const char* to_string(LimitKind kind) noexcept {
 struct ScanSettings {
   int blend_samples = 64;      // grid intervals per blend, rounded up to an even number >= 2 [-]
   double line_spacing = 0.5;   // largest distance between samples on a line [mm], > 0
-  int refine_iterations = 24;  // golden-section steps per blend peak [-], >= 0
+  int refine_iterations = 40;  // most evaluations per blend peak search [-], >= 0
   bool ramps = true;           // scan(): false evaluates every sample at cruise, a_t = 0 [-]
   double servo_period = 1e-3;  // max_constant_speed(): Ts of the profile, for its ramp margin [s]
 };
@@ -191,7 +192,78 @@ inline double refined_quantity(const PathSample& s, int q) {
   return std::fabs(s.g(q - 4));
 }
 
-// Appends the samples of blend segment i: an even uniform grid, then golden-section maxima.
+// A point (u, f(u)) of a function being maximised.
+struct Probe {
+  double u = 0;  // [-]
+  double f = 0;  // value at u
+};
+
+// Most precise u the peak search aims for: 1e-7 of a blend's parameter range [-].
+constexpr double refine_tolerance = 1e-7;
+
+// The u of the maximum of f in [left.u, right.u], where mid is interior and f(mid) is at least
+// f(left) and f(right): Brent's method (parabolic steps through the three best points, a
+// golden-section step whenever a parabola would not shrink the bracket enough), with at most
+// `max_evaluations` calls of f. It stops once u is known to refine_tolerance; a smooth peak
+// takes a handful of calls where golden section alone needs 24 for the same bracket.
+template <typename F>
+double refine_maximum(const F& f, Probe left, Probe mid, Probe right, int max_evaluations) {
+  constexpr double golden = 0.3819660112501051;  // (3 - sqrt 5) / 2
+  double a = left.u, b = right.u;
+  // x best so far, w second best, v the one before; the grid gives all three to start with.
+  Probe x = mid, w = left.f >= right.f ? left : right, v = left.f >= right.f ? right : left;
+  double step = 0, previous = b - a;  // the last step and the one before it
+  for (int k = 0; k < max_evaluations; ++k) {
+    const double m = 0.5 * (a + b);
+    const double tol = refine_tolerance + 1e-12 * std::fabs(x.u);
+    if (std::fabs(x.u - m) <= 2 * tol - 0.5 * (b - a)) break;
+    bool parabolic = false;
+    if (std::fabs(previous) > tol) {
+      // Vertex of the parabola through x, w, v, at x + p / q with q >= 0 (the vertex does not
+      // depend on whether f or -f is fitted).
+      const double r = (x.u - w.u) * (x.f - v.f);
+      double q = (x.u - v.u) * (x.f - w.f);
+      double p = (x.u - v.u) * q - (x.u - w.u) * r;
+      q = 2 * (q - r);
+      if (q > 0) p = -p;
+      q = std::fabs(q);
+      const double older = previous;
+      previous = step;
+      // Taken when it stays inside the bracket and moves less than half the step before last.
+      if (std::fabs(p) < std::fabs(0.5 * q * older) && p > q * (a - x.u) && p < q * (b - x.u)) {
+        step = p / q;
+        const double to = x.u + step;
+        if (to - a < 2 * tol || b - to < 2 * tol) step = m >= x.u ? tol : -tol;
+        parabolic = true;
+      }
+    }
+    if (!parabolic) {
+      previous = x.u >= m ? a - x.u : b - x.u;
+      step = golden * previous;
+    }
+    Probe p;
+    p.u = std::fabs(step) >= tol ? x.u + step : x.u + (step > 0 ? tol : -tol);
+    p.f = f(p.u);
+    if (p.f >= x.f) {
+      (p.u >= x.u ? a : b) = x.u;
+      v = w;
+      w = x;
+      x = p;
+    } else {
+      (p.u < x.u ? a : b) = p.u;
+      if (p.f >= w.f || w.u == x.u) {
+        v = w;
+        w = p;
+      } else if (p.f >= v.f || v.u == x.u || v.u == w.u) {
+        v = p;
+      }
+    }
+  }
+  return x.u;
+}
+
+// Appends the samples of blend segment i: an even uniform grid, then Brent's search for every
+// scanned quantity's peak (refine_maximum()).
 // `lengths` is scratch for the grid's arc lengths, which come from one sweep.
 template <typename K>
 void blend_samples(const Path& path, const K& kin, std::size_t i, const ScanSettings& scan,
@@ -210,37 +282,23 @@ void blend_samples(const Path& path, const K& kin, std::size_t i, const ScanSett
   }
   const std::size_t grid_end = out.size();
   if (grid_end - first < 3) return;
-  constexpr double golden = 0.6180339887498949;
   for (int q = 0; q < refined_quantities; ++q) {
     std::size_t best = first;
     for (std::size_t j = first; j < grid_end; ++j) {
       if (refined_quantity(out[j], q) > refined_quantity(out[best], q)) best = j;
     }
     if (best == first || best + 1 == grid_end) continue;  // peak at an end: already sampled
-    double lo = out[best - 1].where.u, hi = out[best + 1].where.u;
     auto f = [&](double u) {
       PathSample p;
       return evaluate_sample(path, kin, i, u, p, false) ? refined_quantity(p, q) : 0.0;
     };
-    double a = hi - golden * (hi - lo), b = lo + golden * (hi - lo);
-    double fa = f(a), fb = f(b);
-    for (int k = 0; k < scan.refine_iterations; ++k) {
-      if (fa >= fb) {
-        hi = b;
-        b = a;
-        fb = fa;
-        a = hi - golden * (hi - lo);
-        fa = f(a);
-      } else {
-        lo = a;
-        a = b;
-        fa = fb;
-        b = lo + golden * (hi - lo);
-        fb = f(b);
-      }
-    }
+    const PathSample &left = out[best - 1], &mid = out[best], &right = out[best + 1];
+    const double u = refine_maximum(f, {left.where.u, refined_quantity(left, q)},
+                                    {mid.where.u, refined_quantity(mid, q)},
+                                    {right.where.u, refined_quantity(right, q)},
+                                    scan.refine_iterations);
     // Kept only when it beats the grid: a tie (the grid point at u = 1/2) stays exact.
-    if (evaluate_sample(path, kin, i, fa >= fb ? a : b, sample) &&
+    if (evaluate_sample(path, kin, i, u, sample) &&
         refined_quantity(sample, q) > refined_quantity(out[best], q))
       out.push_back(sample);
   }
