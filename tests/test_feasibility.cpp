@@ -496,4 +496,36 @@ TEST(Feasibility, SlowCornersBecomeStops) {
   EXPECT_THROW(split_at_vertices(pts, {4}), Error);
 }
 
+// With ramps, choose_speed() skips the corner speeds when the whole path's bound already
+// reaches the floor; its stops and its speed must still equal slow_corners() and
+// max_constant_speed() computed in full, for floors below, among and above the corners' speeds.
+TEST(Feasibility, SpeedChoiceWithRampsMatchesTheFullComputation) {
+  // A gentle corner 12 mm from the start, which the ramp-up passes below the corner's own speed;
+  // a ramp acceleration close to the limit leaves the blend little for its curvature there. A
+  // sharper corner (30 degrees) far from both ends, which no ramp reaches.
+  const double a = 20 * M_PI / 180, b = 50 * M_PI / 180;
+  const Eigen::Vector3d v1(12, 0, 0), v2 = v1 + 40 * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+  const std::vector<Eigen::Vector3d> pts = {
+      {0, 0, 0}, v1, v2, v2 + 40 * Eigen::Vector3d(std::cos(b), std::sin(b), 0)};
+  const Path path = fx::parabola_path(pts, 5.0);
+  const Cartesian gantry;
+  const MachineLimits lim{inf, inf, 1000, inf};
+  constexpr double ramp = 990;  // [mm/s^2]
+  std::vector<double> corners;
+  for (const CornerSpeed& c : corner_speeds(path, gantry, lim)) corners.push_back(c.max.speed);
+  ASSERT_EQ(corners.size(), 2u);
+  std::sort(corners.begin(), corners.end());
+  const double whole = max_constant_speed(path, gantry, lim, ramp).speed;
+  ASSERT_LT(whole, corners[0]);  // the ramp binds below every corner's own speed
+  for (const double floor : {0.0, 0.5 * whole, whole, 0.5 * (whole + corners[0]),
+                             0.5 * (corners[0] + corners[1]), 2 * corners[1]}) {
+    const SpeedChoice c =
+        choose_speed(path, gantry, lim, 1e4, ramp, SpeedPolicy::max_feasible, floor);
+    EXPECT_EQ(c.stop_vertices, slow_corners(path, gantry, lim, floor)) << floor;
+    if (c.stop_vertices.empty()) {
+      EXPECT_EQ(c.max.speed, whole) << floor;
+    }
+  }
+}
+
 }  // namespace

@@ -718,16 +718,25 @@ SpeedChoice choose_speed(const Path& path, const K& kin, const MachineLimits& li
   SpeedChoice c;
   detail::check_corner_floor(min_corner_speed);
   std::vector<PathSample> samples = path_samples(path, kin, scan);
-  c.stop_vertices = detail::slow_vertices(
-      detail::corner_speeds_over<K>(path, samples, limits, scan.servo_period), min_corner_speed);
-  const auto is_stop = [&](const PathSample& p) {
-    if (p.where.corner < 0) return false;
-    const std::size_t v = path.corners()[static_cast<std::size_t>(p.where.corner)].vertex;
-    return std::binary_search(c.stop_vertices.begin(), c.stop_vertices.end(), v);
-  };
-  samples.erase(std::remove_if(samples.begin(), samples.end(), is_stop), samples.end());
   c.max = detail::max_speed_over<K>(samples.data(), samples.data() + samples.size(), limits,
                                     acceleration, scan.servo_period, path.length());
+  // A blend's own speed (cruise bound over its samples) is at least the bound with ramps over
+  // the same samples, so at least c.max: when c.max reaches the floor no corner is slow, and
+  // the corner speeds need not be computed at all (the usual case).
+  if (!(c.max.speed >= min_corner_speed)) {
+    c.stop_vertices = detail::slow_vertices(
+        detail::corner_speeds_over<K>(path, samples, limits, scan.servo_period), min_corner_speed);
+  }
+  if (!c.stop_vertices.empty()) {
+    const auto is_stop = [&](const PathSample& p) {
+      if (p.where.corner < 0) return false;
+      const std::size_t v = path.corners()[static_cast<std::size_t>(p.where.corner)].vertex;
+      return std::binary_search(c.stop_vertices.begin(), c.stop_vertices.end(), v);
+    };
+    samples.erase(std::remove_if(samples.begin(), samples.end(), is_stop), samples.end());
+    c.max = detail::max_speed_over<K>(samples.data(), samples.data() + samples.size(), limits,
+                                      acceleration, scan.servo_period, path.length());
+  }
   if (policy == SpeedPolicy::max_feasible) {
     c.speed = std::min(requested_speed, c.max.speed);
     c.lowered = c.speed < requested_speed;
