@@ -426,7 +426,8 @@ TEST(Feasibility, PeakSearchFindsKnownMaxima) {
       const detail::Probe left{(j - 1) * h, f((j - 1) * h)}, mid{j * h, f(j * h)},
           right{(j + 1) * h, f((j + 1) * h)};
       calls = 0;
-      const double u = detail::refine_maximum(f, left, mid, right, ScanSettings{}.refine_iterations);
+      const double u =
+          detail::refine_maximum(f, left, mid, right, ScanSettings{}.refine_iterations);
       EXPECT_NEAR(u, centre, 3 * detail::refine_tolerance) << width << " " << centre;
       EXPECT_NEAR(f(u), 1.0, 1e-10) << width << " " << centre;
       EXPECT_LE(calls, 12) << "a smooth peak should take a handful of calls: " << width;

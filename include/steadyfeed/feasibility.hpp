@@ -293,10 +293,9 @@ void blend_samples(const Path& path, const K& kin, std::size_t i, const ScanSett
       return evaluate_sample(path, kin, i, u, p, false) ? refined_quantity(p, q) : 0.0;
     };
     const PathSample &left = out[best - 1], &mid = out[best], &right = out[best + 1];
-    const double u = refine_maximum(f, {left.where.u, refined_quantity(left, q)},
-                                    {mid.where.u, refined_quantity(mid, q)},
-                                    {right.where.u, refined_quantity(right, q)},
-                                    scan.refine_iterations);
+    const double u = refine_maximum(
+        f, {left.where.u, refined_quantity(left, q)}, {mid.where.u, refined_quantity(mid, q)},
+        {right.where.u, refined_quantity(right, q)}, scan.refine_iterations);
     // Kept only when it beats the grid: a tie (the grid point at u = 1/2) stays exact.
     if (evaluate_sample(path, kin, i, u, sample) &&
         refined_quantity(sample, q) > refined_quantity(out[best], q))
@@ -346,22 +345,32 @@ struct LimitBound {
   double ramp = std::numeric_limits<double>::infinity();
 };
 
-// Combines a LimitBound with where ramps can reach sample s of a run of length L [mm] at ramp
-// acceleration a [mm/s^2] and servo period ts [s] (see max_constant_speed()).
-inline double combined_bound(const LimitBound& b, double s, double length, double a, double ts) {
-  double v = b.cruise;
-  if (!(a > 0)) return v;
-  const auto ramp_ok = [&](double w) { return b.ramp_ok_at_zero && w <= b.ramp; };
-  // Ramp-up reaches s when v > v_up and then passes it at exactly v_up.
-  const double v_up = std::sqrt(2 * a * std::max(s, 0.0));
-  if (!ramp_ok(v_up)) v = std::min(v, v_up);
-  // Ramp-down (softened by at most two periods) reaches s when v > v_dn; there w <= w_dn.
+// Where the ramps of a run of length L [mm] at ramp acceleration a > 0 [mm/s^2] and servo period
+// ts [s] can reach the sample at arc length s (see max_constant_speed()); the same for every
+// limit at that sample, so computed once per sample.
+struct RampReach {
+  double v_up = 0;  // the ramp-up reaches s when the cruise is above this, and passes at it [mm/s]
+  double w_dn = 0;  // the ramp-down (softened by at most two periods) passes s below this [mm/s]
+  double v_dn = 0;  // ... and reaches s when the cruise is above this [mm/s]
+};
+
+inline RampReach ramp_reach(double s, double length, double a, double ts) {
   const double d = std::max(length - s, 0.0);
-  const double w_dn = std::sqrt(2 * a * d);
-  if (!ramp_ok(w_dn)) {
-    const double v_dn = 2 * d / (ts + std::sqrt(ts * ts + 2 * d / a));  // root of v^2/2a+v ts=d
-    v = std::min(v, std::max(v_dn, b.ramp_ok_at_zero ? b.ramp : 0.0));
-  }
+  RampReach r;
+  r.v_up = std::sqrt(2 * a * std::max(s, 0.0));
+  r.w_dn = std::sqrt(2 * a * d);
+  r.v_dn = 2 * d / (ts + std::sqrt(ts * ts + 2 * d / a));  // root of v^2/2a + v ts = d
+  return r;
+}
+
+// Combines a LimitBound with where the ramps reach its sample (null: no ramps, a = 0).
+inline double combined_bound(const LimitBound& b, const RampReach* reach) {
+  double v = b.cruise;
+  if (!reach) return v;
+  const auto ramp_ok = [&](double w) { return b.ramp_ok_at_zero && w <= b.ramp; };
+  if (!ramp_ok(reach->v_up)) v = std::min(v, reach->v_up);
+  if (!ramp_ok(reach->w_dn))
+    v = std::min(v, std::max(reach->v_dn, b.ramp_ok_at_zero ? b.ramp : 0.0));
   return v;
 }
 
@@ -379,6 +388,12 @@ double sample_bound(const PathSample& p, const MachineLimits& lim, double a, dou
       joint = j;
     }
   };
+  RampReach ramps;
+  const RampReach* reach = nullptr;
+  if (a > 0) {
+    ramps = ramp_reach(p.where.s, length, a, ts);
+    reach = &ramps;
+  }
   for (int i = 0; i < K::joint_count; ++i) {
     const double jt = std::fabs(p.jt(i)), g = std::fabs(p.g(i));
     // |w J t| <= v |J t| on ramps too: the cruise bound covers them.
@@ -390,7 +405,7 @@ double sample_bound(const PathSample& p, const MachineLimits& lim, double a, dou
     b.ramp = a > 0 && b.ramp_ok_at_zero
                  ? std::sqrt(ratio_or_inf(lim.max_joint_acceleration - a * jt, g))
                  : 0.0;
-    consider(combined_bound(b, p.where.s, length, a, ts), LimitKind::joint_acceleration, i);
+    consider(combined_bound(b, reach), LimitKind::joint_acceleration, i);
   }
   const double kappa = p.curvature.norm();
   LimitBound b;
@@ -401,7 +416,7 @@ double sample_bound(const PathSample& p, const MachineLimits& lim, double a, dou
                ? std::sqrt(ratio_or_inf(
                      std::sqrt((lim.max_acceleration - a) * (lim.max_acceleration + a)), kappa))
                : 0.0;
-  consider(combined_bound(b, p.where.s, length, a, ts), LimitKind::tool_acceleration, -1);
+  consider(combined_bound(b, reach), LimitKind::tool_acceleration, -1);
   return best;
 }
 
