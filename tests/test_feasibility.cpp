@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -525,6 +526,75 @@ TEST(Feasibility, SpeedChoiceWithRampsMatchesTheFullComputation) {
     EXPECT_EQ(c.stop_vertices, slow_corners(path, gantry, lim, floor)) << floor;
     if (c.stop_vertices.empty()) {
       EXPECT_EQ(c.max.speed, whole) << floor;
+    }
+  }
+}
+
+// choose_speed() leaves out the blends of a Cartesian machine that cannot bind; its result must
+// still be exactly max_constant_speed()'s over every sample (speed, limit, joint and place), on
+// random walks with gentle and sharp corners, with and without ramps, for limits that bind at
+// corners, on ramps or on the axes.
+TEST(Feasibility, PrunedSpeedChoiceEqualsTheFullScan) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> edge(0.3, 12.0), gentle(2.0, 30.0), sharp(60.0, 150.0),
+      pick(0.0, 1.0);
+  const Cartesian gantry;
+  const std::vector<MachineLimits> limits = {
+      {inf, inf, 1000, inf}, {300, 3000, 2000, 400}, {50, 800, inf, inf}, {inf, inf, 5e4, 120}};
+  std::size_t pruned = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    std::vector<Eigen::Vector3d> pts;
+    Eigen::Vector3d p(0, 0, 0.3);
+    double heading = 0;
+    for (int k = 0; k < 60; ++k) {
+      pts.push_back(p);
+      p += edge(rng) * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0);
+      heading +=
+          (pick(rng) < 0.5 ? -1 : 1) * (pick(rng) < 0.1 ? sharp(rng) : gentle(rng)) * M_PI / 180;
+    }
+    const Path path = fx::parabola_path(pts, 0.5);
+    const MachineLimits& lim = limits[static_cast<std::size_t>(trial) % limits.size()];
+    for (const double ramp : {0.0, 300.0, 1900.0}) {
+      if (ramp > lim.max_acceleration) continue;
+      const MaxSpeedResult full = max_constant_speed(path, gantry, lim, ramp);
+      const SpeedChoice c =
+          choose_speed(path, gantry, lim, 1e4, ramp, SpeedPolicy::max_feasible, 0.0);
+      EXPECT_EQ(c.max.speed, full.speed) << trial << " " << ramp;
+      EXPECT_EQ(c.max.binding, full.binding) << trial << " " << ramp;
+      EXPECT_EQ(c.max.joint, full.joint) << trial << " " << ramp;
+      EXPECT_EQ(c.max.where.segment, full.where.segment) << trial << " " << ramp;
+      EXPECT_EQ(c.max.where.u, full.where.u) << trial << " " << ramp;
+      EXPECT_EQ(c.max.where.s, full.where.s) << trial << " " << ramp;
+      const ScanSettings scan;
+      pruned += path_samples(path, gantry).size() -
+                detail::bound_samples(path, gantry, scan, lim, ramp).size();
+    }
+  }
+  EXPECT_GT(pruned, 0u) << "no blend was ever left out: the test would not see a wrong floor";
+}
+
+// The floor under a blend's bounds uses its peak curvature, in closed form; every sample of the
+// blend must have a curvature at or below it, and the densest of them must come within 1e-9.
+TEST(Feasibility, ParabolaPeakCurvatureIsTheLargestOnTheBlend) {
+  for (const double degrees : {5.0, 45.0, 90.0, 135.0, 175.0}) {
+    const double a = degrees * M_PI / 180;
+    for (const double second : {1.0, 0.4}) {  // edges of 10 mm, or a 4 mm one that caps the blend
+      const std::vector<Eigen::Vector3d> pts = {
+          {-10, 0, 0}, {0, 0, 0}, {10 * second * std::cos(a), 10 * second * std::sin(a), 0}};
+      const Path path = fx::parabola_path(pts, 3.0);
+      for (std::size_t i = 0; i < path.size(); ++i) {
+        const Segment<double>& seg = path.segment(i);
+        if (seg.kind != SegmentKind::parabola) continue;
+        const double peak = detail::parabola_peak_curvature(seg);
+        double densest = 0;
+        for (int j = 0; j <= 100000; ++j) {
+          const auto jet = seg.jet(j / 100000.0);
+          const double k = jet.first.cross(jet.second).norm() / std::pow(jet.first.norm(), 3);
+          EXPECT_LE(k, peak * (1 + 1e-12)) << degrees;
+          densest = std::max(densest, k);
+        }
+        EXPECT_NEAR(densest, peak, 1e-9 * peak) << degrees << " " << second;
+      }
     }
   }
 }

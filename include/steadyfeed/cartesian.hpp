@@ -20,6 +20,9 @@ namespace steadyfeed {
 class Cartesian {
  public:
   static constexpr int joint_count = 3;  // X, Y, Z axes
+  // Joint i is axis i: J = I and G = k, so the joint terms are bounded by the tangent and the
+  // curvature alone (choose_speed() uses this to skip blends that cannot bind).
+  static constexpr bool joints_are_axes = true;
 
   // Unlimited travel, for machines whose limits are checked elsewhere.
   Cartesian() noexcept

@@ -31,6 +31,7 @@
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "steadyfeed/config.hpp"
@@ -303,6 +304,20 @@ void blend_samples(const Path& path, const K& kin, std::size_t i, const ScanSett
   }
 }
 
+// blend_samples() in order of u: the grid is in order already, so only the few refined peaks
+// after it move into place.
+template <typename K>
+void append_blend_samples(const Path& path, const K& kin, std::size_t i, const ScanSettings& scan,
+                          std::vector<PathSample>& out, std::vector<double>& lengths) {
+  const std::size_t first = out.size();
+  blend_samples(path, kin, i, scan, out, lengths);
+  const auto by_u = [](const PathSample& a, const PathSample& b) { return a.where.u < b.where.u; };
+  const auto begin = out.begin() + static_cast<std::ptrdiff_t>(first);
+  for (auto it = begin + 1; it < out.end(); ++it) {
+    if (by_u(*it, *(it - 1))) std::rotate(std::upper_bound(begin, it, *it, by_u), it, it + 1);
+  }
+}
+
 inline void check_scan_settings(const ScanSettings& scan) {
   if (!(scan.blend_samples >= 1))
     throw Error(ErrorKind::config,
@@ -490,20 +505,126 @@ std::vector<PathSample> path_samples(const Path& path, const K& kin,
           out.push_back(sample);
       }
     } else {
-      const std::size_t first = out.size();
-      detail::blend_samples(path, kin, i, scan, out, lengths);
-      // The grid is in order already: only the few refined peaks after it move into place.
-      const auto by_u = [](const PathSample& a, const PathSample& b) {
-        return a.where.u < b.where.u;
-      };
-      const auto begin = out.begin() + static_cast<std::ptrdiff_t>(first);
-      for (auto it = begin + 1; it < out.end(); ++it) {
-        if (by_u(*it, *(it - 1))) std::rotate(std::upper_bound(begin, it, *it, by_u), it, it + 1);
-      }
+      detail::append_blend_samples(path, kin, i, scan, out, lengths);
     }
   }
   return out;
 }
+
+namespace detail {
+
+// True for kinematics whose joints are the axes themselves (K::joints_are_axes).
+template <typename K, typename = void>
+struct axis_joints : std::false_type {};
+template <typename K>
+struct axis_joints<K, std::enable_if_t<K::joints_are_axes>> : std::true_type {};
+
+// Largest curvature of parabolic blend `seg` over u in [0, 1] [1/mm]: |b' x b''| / |b'|^3, where
+// b' x b'' is constant and |b'| is smallest at the vertex of the quadratic |b'|^2 (infinity at
+// a cusp).
+inline double parabola_peak_curvature(const Segment<double>& seg) {
+  const Eigen::Vector3d a = -seg.e0(), c = seg.e0() + seg.e2();  // b'(u) = 2 (a + u c)
+  const double c2 = c.squaredNorm();
+  const double u = c2 > 0 ? std::clamp(-a.dot(c) / c2, 0.0, 1.0) : 0.0;
+  const double m = (a + u * c).norm();
+  return m > 0 ? a.cross(c).norm() / (2 * m * m * m) : std::numeric_limits<double>::infinity();
+}
+
+// A floor under sample_bound() at every sample path_samples() takes on blend i, for a machine
+// whose joints are its axes: there |J_i t| = |t_i| <= 1 and |G_i| = |k_i| <= the blend's peak
+// curvature, and the ramps pass no sample of the blend slower than at its ends (v_up grows with
+// s, v_dn falls). 0 for rational blends, which are not bounded here.
+inline double blend_floor(const Path& path, std::size_t i, const MachineLimits& lim, double a,
+                          double ts) {
+  const Segment<double>& seg = path.segment(i);
+  if (seg.kind != SegmentKind::parabola) return 0;
+  const double kappa = parabola_peak_curvature(seg);
+  double v = std::min({lim.max_speed, lim.max_joint_velocity,
+                       std::sqrt(ratio_or_inf(lim.max_joint_acceleration, kappa)),
+                       std::sqrt(ratio_or_inf(lim.max_acceleration, kappa))});
+  if (a > 0) {
+    v = std::min({v, ramp_reach(seg.start, path.length(), a, ts).v_up,
+                  ramp_reach(seg.start + seg.length, path.length(), a, ts).v_dn});
+  }
+  return v;
+}
+
+// Relative margin by which a blend's floor must clear the bound met elsewhere before the blend
+// is left out: far above the rounding of the floor and of the samples' own bounds [-].
+constexpr double floor_margin = 1e-9;
+
+// The samples of path_samples() that max_speed_over() needs to return exactly what it returns
+// over all of them, for ramp acceleration a [mm/s^2]. A machine whose joints are its axes first
+// takes the bound B over the lines' samples and the blends' ends and middles (grid points
+// of every blend); a blend whose floor is above B (1 + floor_margin) holds no sample at or
+// below the smallest bound, nor the first one attaining it, and is left out: most blends of a
+// slicer's program are far gentler than the sharpest corner of their run. Other machines get
+// every sample.
+template <typename K>
+std::vector<PathSample> bound_samples(const Path& path, const K& kin, const ScanSettings& scan,
+                                      const MachineLimits& lim, double a) {
+  if constexpr (!axis_joints<K>::value) {
+    return path_samples(path, kin, scan);
+  } else {
+    check_scan_settings(scan);
+    if (path.empty() || !(path.length() > 0))
+      throw Error(ErrorKind::input, "cannot scan an empty path");
+    const auto line_intervals = [&](const Segment<double>& seg) {
+      return std::max(1, static_cast<int>(std::ceil(seg.length / scan.line_spacing)));
+    };
+    const double ts = scan.servo_period, length = path.length();
+    double bound = lim.max_speed;
+    PathSample sample;
+    LimitKind kind;
+    int joint;
+    const auto meet = [&](std::size_t i, double u) {
+      if (evaluate_sample(path, kin, i, u, sample))
+        bound = std::min(bound, sample_bound<K>(sample, lim, a, ts, length, kind, joint));
+    };
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      const Segment<double>& seg = path.segment(i);
+      if (!(seg.length > 0)) continue;
+      if (seg.kind == SegmentKind::line) {
+        const int n = line_intervals(seg);
+        for (int j = 0; j <= n; ++j) meet(i, static_cast<double>(j) / n);
+      } else {
+        for (const double u : {0.0, 0.5, 1.0}) meet(i, u);
+      }
+    }
+    std::vector<bool> keep(path.size(), true);
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      const Segment<double>& seg = path.segment(i);
+      if (!(seg.length > 0)) continue;
+      if (seg.kind == SegmentKind::line) {
+        count += static_cast<std::size_t>(line_intervals(seg)) + 1;
+      } else if (blend_floor(path, i, lim, a, ts) > bound * (1 + floor_margin)) {
+        keep[i] = false;
+      } else {
+        count += static_cast<std::size_t>(scan.blend_samples) + 2 + refined_quantities;
+      }
+    }
+    std::vector<PathSample> out;
+    out.reserve(count);
+    std::vector<double> lengths;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      const Segment<double>& seg = path.segment(i);
+      if (!(seg.length > 0) || !keep[i]) continue;
+      if (seg.kind == SegmentKind::line) {
+        const int n = line_intervals(seg);
+        for (int j = 0; j <= n; ++j) {
+          if (evaluate_sample(path, kin, i, static_cast<double>(j) / n, sample))
+            out.push_back(sample);
+        }
+      } else {
+        append_blend_samples(path, kin, i, scan, out, lengths);
+      }
+    }
+    return out;
+  }
+}
+
+}  // namespace detail
 
 // Relative excess over a limit that scan() still accepts, so that a run at exactly
 // max_constant_speed() is not reported for rounding [-].
@@ -717,7 +838,9 @@ struct SpeedChoice {
 // own speed is below `min_corner_speed` [mm/s] (0 disables) are listed in stop_vertices and left
 // out of the max constant speed, as the caller rebuilds the path with exact stops there (the
 // speed of each rebuilt run can then be chosen again). Ramps as in max_constant_speed() with
-// ramp `acceleration` [mm/s^2]. Throws Error(config) for a bad request, limits or settings.
+// ramp `acceleration` [mm/s^2]. On a machine whose joints are its axes (Cartesian) the blends
+// that cannot bind are not sampled at all (detail::bound_samples()), with the same result to the
+// bit. Throws Error(config) for a bad request, limits or settings.
 //
 //   const SpeedChoice c = choose_speed(path, delta, limits, 40.0, 1000.0,
 //                                      SpeedPolicy::max_feasible, 1.0);
@@ -732,13 +855,14 @@ SpeedChoice choose_speed(const Path& path, const K& kin, const MachineLimits& li
   detail::check_acceleration(acceleration);
   SpeedChoice c;
   detail::check_corner_floor(min_corner_speed);
-  std::vector<PathSample> samples = path_samples(path, kin, scan);
+  std::vector<PathSample> samples = detail::bound_samples(path, kin, scan, limits, acceleration);
   c.max = detail::max_speed_over<K>(samples.data(), samples.data() + samples.size(), limits,
                                     acceleration, scan.servo_period, path.length());
   // A blend's own speed (cruise bound over its samples) is at least the bound with ramps over
   // the same samples, so at least c.max: when c.max reaches the floor no corner is slow, and
   // the corner speeds need not be computed at all (the usual case).
   if (!(c.max.speed >= min_corner_speed)) {
+    samples = path_samples(path, kin, scan);
     c.stop_vertices = detail::slow_vertices(
         detail::corner_speeds_over<K>(path, samples, limits, scan.servo_period), min_corner_speed);
   }
