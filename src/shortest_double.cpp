@@ -56,6 +56,28 @@ int digit_count(std::uint64_t v) noexcept {
   return t - (v < powers_of_ten[static_cast<std::size_t>(t)] ? 1 : 0) + 1;
 }
 
+// Times, arc lengths and speeds of a setpoint stream are often decimals of at most three places
+// (t = 20.004 s, v = 28 mm/s). For 1e-3 <= value < 1e7: if m / 1000, m the integer nearest
+// 1000 value, rounds back to value, the decimal m 10^-3 reads back to it, and no other decimal with
+// as few significant digits does, since two such decimals are at least 1e-3 apart while the doubles
+// that round to value span less than 2e-9; so these are Dragonbox's digits, found with a
+// multiplication and a division. Writes them without trailing zeros; false for anything else.
+bool short_decimal(double value, std::uint64_t& digits, int& exponent) noexcept {
+  if (!(value >= 1e-3 && value < 1e7)) return false;
+  // Truncating 1000 value + 1/2 rounds to the nearest integer (an inline conversion, where
+  // nearbyint is a library call); near a half it may pick either side, which the check catches.
+  auto m = static_cast<std::uint64_t>(value * 1000 + 0.5);
+  if (static_cast<double>(m) / 1000 != value) return false;
+  int e = -3;
+  while (m % 10 == 0) {  // m >= 1 here, so this ends
+    m /= 10;
+    ++e;
+  }
+  digits = m;
+  exponent = e;
+  return true;
+}
+
 }  // namespace
 
 char* write_shortest(char* out, double value) noexcept {
@@ -66,10 +88,14 @@ char* write_shortest(char* out, double value) noexcept {
     *p++ = '-';
     value = -value;
   }
-  const auto decimal = fmt::detail::dragonbox::to_decimal(value);  // value = digits * 10^exponent
-  const std::uint64_t v = decimal.significand;
+  std::uint64_t v;  // value = v * 10^e, v without trailing zeros: the shortest digits
+  int e;
+  if (!short_decimal(value, v, e)) {
+    const auto decimal = fmt::detail::dragonbox::to_decimal(value);
+    v = decimal.significand;
+    e = decimal.exponent;
+  }
   const int n = digit_count(v);
-  const int e = decimal.exponent;
   const int point = n + e;  // digits before the decimal point in fixed notation (may be <= 0)
 
   // All 17 positions, zero-padded, then zeros: `digits` is the n significant ones and what

@@ -80,6 +80,26 @@ TEST(ShortestDouble, EqualsToCharsOnSetpointLikeValues) {
   EXPECT_EQ(compare.mismatches, 0);
 }
 
+// Decimals of at most three places take a shortcut past Dragonbox (1e-3 <= x < 1e7): every one
+// of them up to 200, a sweep on to 1e7 and past it, the doubles either side of each (which
+// must not take it), products k * 1e-3 (which often are not such decimals), and the range ends.
+TEST(ShortestDouble, EqualsToCharsOnShortDecimals) {
+  Compare compare;
+  const auto around = [&](double x) {
+    compare(x);
+    compare(std::nextafter(x, 0.0));
+    compare(std::nextafter(x, 1e300));
+    compare(-x);
+  };
+  for (std::int64_t k = 1; k <= 200000; ++k) around(static_cast<double>(k) / 1000);
+  for (std::int64_t k = 200000; k <= 10001000000; k += 99991) {
+    around(static_cast<double>(k) / 1000);
+    compare(static_cast<double>(k) * 1e-3);
+  }
+  for (const double x : {1e-3, 1e7, 9999999.999, 0.0015, 123.4565, 0.1 + 0.2, 1e-3 * 7}) around(x);
+  EXPECT_EQ(compare.mismatches, 0);
+}
+
 TEST(ShortestDouble, EqualsToCharsAtNotationBoundariesAndExtremes) {
   Compare compare;
   const double lim[] = {0.0,
