@@ -559,7 +559,9 @@ constexpr double floor_margin = 1e-9;
 // of every blend); a blend whose floor is above B (1 + floor_margin) holds no sample at or
 // below the smallest bound, nor the first one attaining it, and is left out: most blends of a
 // slicer's program are far gentler than the sharpest corner of their run. Other machines get
-// every sample.
+// every sample. Nothing outside the workspace goes unseen: a Cartesian machine's travel is a
+// box, and a parabolic blend lies in the hull of its vertex and its two ends, which are on edges
+// between vertices inside it (ProgramPlanner checks every vertex first).
 template <typename K>
 std::vector<PathSample> bound_samples(const Path& path, const K& kin, const ScanSettings& scan,
                                       const MachineLimits& lim, double a) {
