@@ -599,4 +599,32 @@ TEST(Feasibility, ParabolaPeakCurvatureIsTheLargestOnTheBlend) {
   }
 }
 
+// A blend may leave a Cartesian machine's travel between its sampled ends and middle when its
+// vertex lies outside: here x reaches 10.045 mm at u = 0.75 against a limit of 10 mm while
+// u = 0, 1/2, 1 are inside. choose_speed() must then sample that blend and report the
+// workspace error as the full scan does, even though a sharper corner binds elsewhere.
+TEST(Feasibility, PrunedSpeedChoiceStillSeesABlendLeavingTheTravel) {
+  const double turn = 110 * M_PI / 180;
+  const Eigen::Vector3d v1(10.3, 0, 0);
+  const Eigen::Vector3d v2 = v1 + 5 * Eigen::Vector3d(std::cos(turn), std::sin(turn), 0);
+  const Eigen::Vector3d v3 = v2 + Eigen::Vector3d(0, 8, 0), v4 = v3 + Eigen::Vector3d(1, -6, 0);
+  const Path path = fx::parabola_path({{0, 0, 0}, v1, v2, v3, v4}, 1.0);
+  const Cartesian gantry(Eigen::Vector3d::Constant(-100), Eigen::Vector3d(10, 100, 100));
+  const MachineLimits lim{inf, inf, 1000, inf};
+  ASSERT_EQ(path.segment(1).kind, SegmentKind::parabola);
+  EXPECT_LE(path.segment(1).point(0.5).x(), 10.0);
+  EXPECT_GT(path.segment(1).point(0.75).x(), 10.0);
+  const auto kind_of = [](const auto& call) {
+    try {
+      call();
+    } catch (const Error& e) {
+      return e.kind();
+    }
+    return ErrorKind::usage;  // no error at all
+  };
+  EXPECT_EQ(kind_of([&] { max_constant_speed(path, gantry, lim, 0.0); }), ErrorKind::workspace);
+  EXPECT_EQ(kind_of([&] { choose_speed(path, gantry, lim, 10.0, 0.0, SpeedPolicy::fixed, 0.0); }),
+            ErrorKind::workspace);
+}
+
 }  // namespace

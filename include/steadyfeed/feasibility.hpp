@@ -559,9 +559,9 @@ constexpr double floor_margin = 1e-9;
 // of every blend); a blend whose floor is above B (1 + floor_margin) holds no sample at or
 // below the smallest bound, nor the first one attaining it, and is left out: most blends of a
 // slicer's program are far gentler than the sharpest corner of their run. Other machines get
-// every sample. Nothing outside the workspace goes unseen: a Cartesian machine's travel is a
-// box, and a parabolic blend lies in the hull of its vertex and its two ends, which are on edges
-// between vertices inside it (ProgramPlanner checks every vertex first).
+// every sample. Nothing outside the workspace goes unseen: joints that are the axes travel in a
+// box, and a parabolic blend lies in the hull of its vertex and its two ends (both sampled), so
+// a blend is left out only when its vertex is inside the box too.
 template <typename K>
 std::vector<PathSample> bound_samples(const Path& path, const K& kin, const ScanSettings& scan,
                                       const MachineLimits& lim, double a) {
@@ -600,7 +600,8 @@ std::vector<PathSample> bound_samples(const Path& path, const K& kin, const Scan
       if (!(seg.length > 0)) continue;
       if (seg.kind == SegmentKind::line) {
         count += static_cast<std::size_t>(line_intervals(seg)) + 1;
-      } else if (blend_floor(path, i, lim, a, ts) > bound * (1 + floor_margin)) {
+      } else if (blend_floor(path, i, lim, a, ts) > bound * (1 + floor_margin) &&
+                 kin.workspace(seg.p1).status == KinematicsStatus::ok) {
         keep[i] = false;
       } else {
         count += static_cast<std::size_t>(scan.blend_samples) + 2 + refined_quantities;
