@@ -369,7 +369,8 @@ const std::vector<Entry>& entries() {
     t.push_back(enum_entry<OutputFormat>("output.format",
                                          [](auto& c) -> auto& { return c.output.format; },
                                          {{"csv", OutputFormat::csv}, {"bin", OutputFormat::bin}}));
-    t.push_back(bool_entry("output.direct_io", [](auto& c) -> auto& { return c.output.direct_io; }));
+    t.push_back(bool_entry(
+        "output.direct_io", [](auto& c) -> auto& { return c.output.direct_io; }));
     return t;
   }();
   return table;

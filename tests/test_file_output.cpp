@@ -65,9 +65,9 @@ void write_in_pieces(FileOutput& out, const std::string& text, std::size_t max_p
 TEST(FileOutput, DirectModeWritesEveryByteAtEveryChunkBoundary) {
   const std::string path = temp_path("direct.bin");
   const bool direct = accepts_direct(path);
-  for (const std::size_t size : {std::size_t{0}, std::size_t{1}, std::size_t{4095},
-                                 std::size_t{4096}, std::size_t{4097}, chunk - 1, chunk, chunk + 1,
-                                 2 * chunk, 3 * chunk + 4096 + 17}) {
+  for (const std::size_t size :
+       {std::size_t{0}, std::size_t{1}, std::size_t{4095}, std::size_t{4096}, std::size_t{4097},
+        chunk - 1, chunk, chunk + 1, 2 * chunk, 3 * chunk + 4096 + 17}) {
     const std::string text = pattern(size, static_cast<unsigned>(size));
     for (const std::size_t piece : {std::size_t{7}, std::size_t{200000}, 3 * chunk}) {
       {
