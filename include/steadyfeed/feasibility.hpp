@@ -467,6 +467,54 @@ inline void check_acceleration(double acceleration) {
 
 }  // namespace detail
 
+namespace detail {
+
+// Intervals of a line's samples: at most scan.line_spacing apart [-].
+inline int line_intervals(const Segment<double>& seg, const ScanSettings& scan) {
+  return std::max(1, static_cast<int>(std::ceil(seg.length / scan.line_spacing)));
+}
+
+// Throws as path_samples() does for bad settings or an empty path.
+inline void check_scannable(const Path& path, const ScanSettings& scan) {
+  check_scan_settings(scan);
+  if (path.empty() || !(path.length() > 0))
+    throw Error(ErrorKind::input, "cannot scan an empty path");
+}
+
+// The samples of path_samples() on the segments i for which keep(i) is true, in path order.
+template <typename K, typename Keep>
+std::vector<PathSample> samples_where(const Path& path, const K& kin, const ScanSettings& scan,
+                                      const Keep& keep) {
+  std::size_t count = 0;  // at most this many samples: one allocation
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const Segment<double>& seg = path.segment(i);
+    if (!(seg.length > 0) || !keep(i)) continue;
+    count += seg.kind == SegmentKind::line
+                 ? static_cast<std::size_t>(line_intervals(seg, scan)) + 1
+                 : static_cast<std::size_t>(scan.blend_samples) + 2 + refined_quantities;
+  }
+  std::vector<PathSample> out;
+  out.reserve(count);
+  std::vector<double> lengths;
+  PathSample sample;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const Segment<double>& seg = path.segment(i);
+    if (!(seg.length > 0) || !keep(i)) continue;
+    if (seg.kind == SegmentKind::line) {
+      const int n = line_intervals(seg, scan);
+      for (int j = 0; j <= n; ++j) {
+        if (evaluate_sample(path, kin, i, static_cast<double>(j) / n, sample))
+          out.push_back(sample);
+      }
+    } else {
+      append_blend_samples(path, kin, i, scan, out, lengths);
+    }
+  }
+  return out;
+}
+
+}  // namespace detail
+
 // Every sample the scan and max_constant_speed() evaluate, in path order (increasing arc
 // length; a segment's last sample and the next one's first are the same point). Throws
 // Error(workspace) at a point the machine cannot reach, Error(config) for bad settings,
@@ -478,37 +526,8 @@ std::vector<PathSample> path_samples(const Path& path, const K& kin,
                                      const ScanSettings& scan = {}) {
   static_assert(is_kinematics_v<K>, "path_samples needs a kinematics type");
   static_assert(K::joint_count == 3, "the feasibility scan handles three joints");
-  detail::check_scan_settings(scan);
-  if (path.empty() || !(path.length() > 0))
-    throw Error(ErrorKind::input, "cannot scan an empty path");
-  const auto line_intervals = [&](const Segment<double>& seg) {
-    return std::max(1, static_cast<int>(std::ceil(seg.length / scan.line_spacing)));
-  };
-  std::size_t count = 0;  // at most this many samples: one allocation
-  for (const Segment<double>& seg : path.segments()) {
-    if (!(seg.length > 0)) continue;
-    count += seg.kind == SegmentKind::line
-                 ? static_cast<std::size_t>(line_intervals(seg)) + 1
-                 : static_cast<std::size_t>(scan.blend_samples) + 2 + detail::refined_quantities;
-  }
-  std::vector<PathSample> out;
-  out.reserve(count);
-  std::vector<double> lengths;
-  PathSample sample;
-  for (std::size_t i = 0; i < path.size(); ++i) {
-    const Segment<double>& seg = path.segment(i);
-    if (!(seg.length > 0)) continue;
-    if (seg.kind == SegmentKind::line) {
-      const int n = line_intervals(seg);
-      for (int j = 0; j <= n; ++j) {
-        if (detail::evaluate_sample(path, kin, i, static_cast<double>(j) / n, sample))
-          out.push_back(sample);
-      }
-    } else {
-      detail::append_blend_samples(path, kin, i, scan, out, lengths);
-    }
-  }
-  return out;
+  detail::check_scannable(path, scan);
+  return detail::samples_where(path, kin, scan, [](std::size_t) { return true; });
 }
 
 namespace detail {
@@ -568,12 +587,7 @@ std::vector<PathSample> bound_samples(const Path& path, const K& kin, const Scan
   if constexpr (!axis_joints<K>::value) {
     return path_samples(path, kin, scan);
   } else {
-    check_scan_settings(scan);
-    if (path.empty() || !(path.length() > 0))
-      throw Error(ErrorKind::input, "cannot scan an empty path");
-    const auto line_intervals = [&](const Segment<double>& seg) {
-      return std::max(1, static_cast<int>(std::ceil(seg.length / scan.line_spacing)));
-    };
+    check_scannable(path, scan);
     const double ts = scan.servo_period, length = path.length();
     double bound = lim.max_speed;
     PathSample sample;
@@ -587,43 +601,20 @@ std::vector<PathSample> bound_samples(const Path& path, const K& kin, const Scan
       const Segment<double>& seg = path.segment(i);
       if (!(seg.length > 0)) continue;
       if (seg.kind == SegmentKind::line) {
-        const int n = line_intervals(seg);
+        const int n = line_intervals(seg, scan);
         for (int j = 0; j <= n; ++j) meet(i, static_cast<double>(j) / n);
       } else {
         for (const double u : {0.0, 0.5, 1.0}) meet(i, u);
       }
     }
     std::vector<bool> keep(path.size(), true);
-    std::size_t count = 0;
     for (std::size_t i = 0; i < path.size(); ++i) {
       const Segment<double>& seg = path.segment(i);
-      if (!(seg.length > 0)) continue;
-      if (seg.kind == SegmentKind::line) {
-        count += static_cast<std::size_t>(line_intervals(seg)) + 1;
-      } else if (blend_floor(path, i, lim, a, ts) > bound * (1 + floor_margin) &&
-                 kin.workspace(seg.p1).status == KinematicsStatus::ok) {
-        keep[i] = false;
-      } else {
-        count += static_cast<std::size_t>(scan.blend_samples) + 2 + refined_quantities;
-      }
+      keep[i] = seg.kind == SegmentKind::line ||
+                !(blend_floor(path, i, lim, a, ts) > bound * (1 + floor_margin) &&
+                  kin.workspace(seg.p1).status == KinematicsStatus::ok);
     }
-    std::vector<PathSample> out;
-    out.reserve(count);
-    std::vector<double> lengths;
-    for (std::size_t i = 0; i < path.size(); ++i) {
-      const Segment<double>& seg = path.segment(i);
-      if (!(seg.length > 0) || !keep[i]) continue;
-      if (seg.kind == SegmentKind::line) {
-        const int n = line_intervals(seg);
-        for (int j = 0; j <= n; ++j) {
-          if (evaluate_sample(path, kin, i, static_cast<double>(j) / n, sample))
-            out.push_back(sample);
-        }
-      } else {
-        append_blend_samples(path, kin, i, scan, out, lengths);
-      }
-    }
-    return out;
+    return samples_where(path, kin, scan, [&](std::size_t i) { return keep[i]; });
   }
 }
 
