@@ -2,6 +2,7 @@
 // the rule that sharp blends keep the Newton solve.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -100,6 +101,32 @@ TEST(ArcLengthInverse, FlatBlendsMatchIndependentQuadrature) {
     }
   }
   EXPECT_GE(fitted, symmetric);
+}
+
+// The fit solves its nodes in 4, 8, 12 or 16 vector lanes, chosen by the number of terms:
+// equal-leg corners from 0.001 to 24 degrees need every count from 4 to 16, and each fit must
+// exist and meet the tolerance against the long-double quadrature, whichever width solved it.
+TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
+  RandomCorners corners;
+  std::array<int, ArcLengthInverse<double>::max_terms + 1> seen{};
+  for (double deg = 0.001; deg <= 24.0; deg *= 1.08) {
+    const QuadraticBezier<3> c = corners.next(deg, 0.5, 0.5, true);
+    const ArcLengthInverse<double> inverse = fit(c);
+    ASSERT_TRUE(inverse.valid()) << deg << " degrees";
+    ASSERT_EQ(inverse.terms(), ArcLengthInverse<double>::terms_needed(c)) << deg;
+    ++seen[static_cast<std::size_t>(inverse.terms())];
+    const auto ref = ref_polygon(c);
+    const long double length = steadyfeed::test::bezier_length(ref, 1.0L);
+    const double tolerance =
+        64 * std::numeric_limits<double>::epsilon() * std::max(static_cast<double>(length), 1.0);
+    for (const double f : {0.0, 0.013, 0.31, 0.5, 0.77, 0.996, 1.0}) {
+      const double s = f * static_cast<double>(length);
+      const long double s_back = steadyfeed::test::bezier_length(ref, inverse(s));
+      EXPECT_LE(std::fabs(static_cast<double>(s_back - s)), tolerance) << deg << " at " << f;
+    }
+  }
+  for (int terms = 4; terms <= ArcLengthInverse<double>::max_terms; ++terms)
+    EXPECT_GT(seen[static_cast<std::size_t>(terms)], 0) << terms << " terms never needed";
 }
 
 // Corners sharper than about 25 degrees need more than max_terms terms: no fit, and the path

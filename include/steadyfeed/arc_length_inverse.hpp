@@ -42,7 +42,7 @@ class ArcLengthInverse {
   // [mm], with `arc(u)` its arc length from 0 to u [mm]. The nodes come from the speed alone
   // (a square root each): the speed's interpolant is integrated into a polynomial s(u), which
   // is inverted at the nodes by Newton; `arc` then checks the result at three points.
-  // Planning time: about half a microsecond.
+  // Planning time: a few thousand instructions, most of them in the two interpolations.
   template <typename Arc>
   static ArcLengthInverse fit(const QuadraticBezier<3, Scalar>& curve, Scalar length,
                               const Arc& arc) {
@@ -71,25 +71,12 @@ class ArcLengthInverse {
 
     // u at the Chebyshev points x_j of s = (x + 1) length / 2: Newton on the s polynomial from
     // t = x_j, which converges from there because s(t) is monotone and convex or concave
-    // (the speed varies by no more than the ratio of the blend's legs). All nodes sit in one
-    // fixed-size array (unused lanes repeat the last node), evaluated together in vector
-    // registers.
-    using Nodes = Eigen::Array<double, max_terms, 1>;
-    Nodes t, target;
-    for (int j = 0; j < max_terms; ++j) t[j] = x[std::min(j, terms - 1)];
-    target = (t + 1) / 2 * static_cast<double>(length);
-    bool converged = false;
-    for (int iteration = 0; iteration < max_newton_steps && !converged; ++iteration) {
-      Nodes value = Nodes::Constant(s_poly[terms]), slope = Nodes::Zero();
-      for (int k = terms - 1; k >= 0; --k) {
-        slope = slope * t + value;  // derivative by the same Horner pass
-        value = value * t + s_poly[k];
-      }
-      const Nodes step = (value - target) / slope;
-      t -= step;
-      // Quadratic convergence: after a step this small the error is far below rounding.
-      converged = step.abs().maxCoeff() <= 1e-9;
-    }
+    // (the speed varies by no more than the ratio of the blend's legs).
+    Work t{};
+    const bool converged = terms <= 4    ? node_parameters<4>(s_poly, terms, length, t)
+                           : terms <= 8  ? node_parameters<8>(s_poly, terms, length, t)
+                           : terms <= 12 ? node_parameters<12>(s_poly, terms, length, t)
+                                         : node_parameters<16>(s_poly, terms, length, t);
     if (!converged) return out;  // leave this blend to the path's Newton solve
     Work u{};
     for (int j = 0; j < terms; ++j) u[j] = (t[j] + 1) / 2;
@@ -154,6 +141,34 @@ class ArcLengthInverse {
   // Planning-time scratch: coefficients or samples, with room for the s(t) polynomial.
   using Work = std::array<double, max_terms + 1>;
 
+  // Newton on s(t) = length (x_j + 1) / 2 for the `terms` Chebyshev points x_j, all nodes
+  // side by side in `Lanes` >= terms vector lanes (the lanes past terms repeat the last node,
+  // so they change neither a root nor the convergence test). Writes t_j; false if a node has
+  // not converged after max_newton_steps.
+  template <int Lanes>
+  static bool node_parameters(const Work& s_poly, int terms, Scalar length, Work& t_out) {
+    using Nodes = Eigen::Array<double, Lanes, 1>;
+    const Work& x = chebyshev_points(terms);
+    Nodes t;
+    for (int j = 0; j < Lanes; ++j) t[j] = x[std::min(j, terms - 1)];
+    const Nodes target = (t + 1) / 2 * static_cast<double>(length);
+    for (int iteration = 0; iteration < max_newton_steps; ++iteration) {
+      Nodes value = Nodes::Constant(s_poly[terms]), slope = Nodes::Zero();
+      for (int k = terms - 1; k >= 0; --k) {
+        slope = slope * t + value;  // derivative by the same Horner pass
+        value = value * t + s_poly[k];
+      }
+      const Nodes step = (value - target) / slope;
+      t -= step;
+      // Quadratic convergence: after a step this small the error is far below rounding.
+      if (step.abs().maxCoeff() <= 1e-9) {
+        for (int j = 0; j < terms; ++j) t_out[j] = t[j];
+        return true;
+      }
+    }
+    return false;
+  }
+
   // The n Chebyshev points cos(pi (j + 1/2) / n), j < n, tabulated once for every n.
   static const Work& chebyshev_points(int n) {
     static const auto table = [] {
@@ -198,14 +213,14 @@ class ArcLengthInverse {
           t.chebyshev[k][i] = (i > 0 ? 2 * t.chebyshev[k - 1][i - 1] : 0.0) - t.chebyshev[k - 2][i];
       return t;
     }();
-    // Both sums run over all max_terms entries: the ones past n are exact zeros (in the tables
-    // and in f), which leave every sum bit for bit as it was, and fixed bounds let the compiler
-    // unroll them with the accumulators in vector registers.
+    // The sums run over samples j < n and terms k < n only, each row over all max_terms
+    // entries: past n they are exact zeros (in the tables and in f), which leave every sum bit
+    // for bit as it is, and the fixed row length keeps the accumulators in vector registers.
     Work cheb{}, mono{};
     const auto& series = tables.series[static_cast<std::size_t>(n)];
-    for (int j = 0; j < max_terms; ++j)
+    for (int j = 0; j < n; ++j)
       for (int k = 0; k < max_terms; ++k) cheb[k] += series[j][k] * f[j];
-    for (int k = max_terms - 1; k >= 0; --k)  // small terms first
+    for (int k = n - 1; k >= 0; --k)  // small terms first
       for (int i = 0; i < max_terms; ++i) mono[i] += cheb[k] * tables.chebyshev[k][i];
     return mono;
   }
