@@ -61,6 +61,7 @@ class BasicPath {
   void append(Segment<Scalar> segment) {
     segment.start = length_;
     segment.table = -1;
+    segment.inverse = -1;
     switch (segment.kind) {
       case SegmentKind::line:
         segment.length = (segment.p2 - segment.p0).norm();
@@ -69,7 +70,6 @@ class BasicPath {
         break;
       case SegmentKind::parabola:
         parabolas_.emplace_back(segment.local_parabola());
-        inverses_.emplace_back();
         segment.table = static_cast<std::int32_t>(parabolas_.size() - 1);
         segment.length = parabolas_.back()(Scalar(1));
         break;
@@ -173,10 +173,7 @@ class BasicPath {
     if (s_local <= Scalar(0)) return Scalar(0);
     if (s_local >= seg.length) return Scalar(1);
     if (seg.kind == SegmentKind::line) return s_local / seg.length;
-    if (seg.kind == SegmentKind::parabola) {
-      const auto& inverse = inverses_[static_cast<std::size_t>(seg.table)];
-      if (inverse.valid()) return inverse(s_local);
-    }
+    if (seg.inverse >= 0) return inverses_[static_cast<std::size_t>(seg.inverse)](s_local);
     const Scalar tolerance =
         Scalar(4) * std::numeric_limits<Scalar>::epsilon() * std::max(seg.length, Scalar(1));
     Scalar lo = 0, hi = 1;
@@ -207,11 +204,7 @@ class BasicPath {
 
   // True when segment i answers parameter_at() from a fitted polynomial, without arc-length
   // evaluations and whatever the guess.
-  bool has_inverse(std::size_t i) const noexcept {
-    const Segment<Scalar>& seg = segments_[i];
-    return seg.kind == SegmentKind::parabola &&
-           inverses_[static_cast<std::size_t>(seg.table)].valid();
-  }
+  bool has_inverse(std::size_t i) const noexcept { return segments_[i].inverse >= 0; }
 
   // Index of the segment containing arc length s [mm], searching forward from `from`: a few
   // segments linearly, then binary search, so at most linear_scan + 64 comparisons.
@@ -266,19 +259,23 @@ class BasicPath {
   }
 
  private:
-  // Fits u(s) of parabola segment i when it is flat enough (planning time).
+  // Fits u(s) of parabola segment i when it is flat enough (planning time). Only the fits that
+  // exist are kept: most blends of a printing path turn too sharply for one, and a slot each
+  // would be 144 bytes per blend written for nothing.
   void fit_inverse(std::size_t i) {
-    const Segment<Scalar>& seg = segments_[i];
-    const auto table = static_cast<std::size_t>(seg.table);
-    const auto& arc = parabolas_[table];
-    inverses_[table] = ArcLengthInverse<Scalar>::fit(seg.local_parabola(), seg.length,
-                                                     [&](Scalar u) { return arc(u); });
+    Segment<Scalar>& seg = segments_[i];
+    const auto& arc = parabolas_[static_cast<std::size_t>(seg.table)];
+    const auto inverse = ArcLengthInverse<Scalar>::fit(seg.local_parabola(), seg.length,
+                                                       [&](Scalar u) { return arc(u); });
+    if (!inverse.valid()) return;
+    inverses_.push_back(inverse);
+    seg.inverse = static_cast<std::int32_t>(inverses_.size() - 1);
   }
 
   std::vector<Segment<Scalar>> segments_;
   std::vector<ArcLengthTable<Scalar, table_panels>> tables_;  // rational blends
   std::vector<QuadraticArcLength<3, Scalar>> parabolas_;      // parabolic blends
-  std::vector<ArcLengthInverse<Scalar>> inverses_;            // their u(s), when flat enough
+  std::vector<ArcLengthInverse<Scalar>> inverses_;            // the u(s) that were fitted
   std::vector<CornerReport> corners_;
   Scalar length_ = 0;
 };
