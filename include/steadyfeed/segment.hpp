@@ -39,8 +39,7 @@ struct Segment {
   using Vector = Eigen::Matrix<Scalar, 3, 1>;
 
   SegmentKind kind = SegmentKind::line;  // geometry type
-  // Index of a parabolic blend's fitted u(s) in its path, -1 for none; set by BasicPath::append.
-  std::int32_t inverse = -1;
+  std::int32_t inverse = -1;             // parabolas: index of the fitted u(s) in the path, or -1
   Vector p0 = Vector::Zero();            // start point [mm]
   Vector p1 = Vector::Zero();            // blends: the polyline vertex; lines: unused [mm]
   Vector p2 = Vector::Zero();            // end point [mm]
