@@ -257,42 +257,55 @@ TEST(ThreadedCsv, RowsAfterFinishAreRejected) {
   EXPECT_EQ(out.text(), single_thread_csv({}));
 }
 
-// A sink that takes its time, like a slow disk or pipe.
+// A sink that takes its time, like a slow disk or pipe: `delay` per write.
 class SlowDisk final : public steadyfeed::ByteSink {
  public:
+  explicit SlowDisk(std::chrono::microseconds delay) : delay_(delay) {}
   void write(const char* data, std::size_t size) override {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::this_thread::sleep_for(delay_);
     text_.append(data, size);
   }
   void flush() override {}
   const std::string& text() const { return text_; }
 
  private:
+  std::chrono::microseconds delay_;
   std::string text_;
 };
 
 // The split follows the slower thread: a slow worker hands formatting to the caller, a slow
-// caller (a costly plan) hands it to the worker; the bytes stay the same either way.
+// caller (a costly plan) hands it to the worker; the bytes stay the same either way. "Slow" is
+// three times what formatting a whole block takes on one thread here, measured first, so that
+// the side made slow stays the slower one under sanitizers and on a loaded machine (a fixed
+// 5 ms once lost to formatting under ThreadSanitizer).
 TEST(ThreadedCsv, TheShareMovesToTheFasterThread) {
-  const std::vector<TickRecord> records = repeating_records(30 * block, 13);
+  constexpr int blocks = 30;
+  const std::vector<TickRecord> records = repeating_records(blocks * block, 13);
+  const auto started = std::chrono::steady_clock::now();
   const std::string expected = single_thread_csv(records);
+  const auto per_block = std::chrono::duration_cast<std::chrono::microseconds>(
+                             std::chrono::steady_clock::now() - started) /
+                         blocks;
+  const auto slow = std::max(std::chrono::microseconds(5000), 3 * per_block);
   {
-    SlowDisk disk;
+    SlowDisk disk(slow);
     steadyfeed::ThreadedCsvWriter writer(disk);
     for (const TickRecord& r : records) writer.on_tick(r);
     writer.finish();
-    EXPECT_GT(writer.caller_share(), steadyfeed::ThreadedCsvWriter::initial_share + 0.1);
+    EXPECT_GT(writer.caller_share(), steadyfeed::ThreadedCsvWriter::initial_share + 0.1)
+        << "a block takes " << per_block.count() << " us to format";
     EXPECT_TRUE(disk.text() == expected);
   }
   {
     steadyfeed::MemoryOutput out;
     steadyfeed::ThreadedCsvWriter writer(out);
     for (std::size_t i = 0; i < records.size(); ++i) {
-      if (i % block == 0) std::this_thread::sleep_for(std::chrono::milliseconds(30));
+      if (i % block == 0) std::this_thread::sleep_for(slow);
       writer.on_tick(records[i]);
     }
     writer.finish();
-    EXPECT_LT(writer.caller_share(), steadyfeed::ThreadedCsvWriter::initial_share - 0.1);
+    EXPECT_LT(writer.caller_share(), steadyfeed::ThreadedCsvWriter::initial_share - 0.1)
+        << "a block takes " << per_block.count() << " us to format";
     EXPECT_TRUE(out.text() == expected);
   }
 }
