@@ -104,10 +104,8 @@ struct ProgramPlanner::PathMap {
     return vertex;
   }
 
-  // Extruder position at path arc length s [mm].
-  double e_at(double s) const {
-    const double l = polyline_at(s);
-    const std::size_t i = edge_at(l);
+  // Extruder position at polyline length l [mm] on edge i = edge_at(l).
+  double e_at(double l, std::size_t i) const {
     const std::vector<double>& L = *poly_l;
     const std::vector<double>& E = *poly_e;
     const double span = L[i + 1] - L[i];
@@ -514,7 +512,7 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
     record.joints = js.position;
     record.joint_velocity = js.velocity;
     record.joint_acceleration = js.acceleration;
-    record.e = map.e_at(sp.s);
+    record.e = map.e_at(l, edge);
 
     const double t = static_cast<double>(next_tick_) * settings_.motion.servo_period;
     const Eigen::Vector3d qd = js.velocity.cwiseAbs(), qdd = js.acceleration.cwiseAbs();
