@@ -21,11 +21,15 @@ bool set_direct(int fd, bool on) noexcept {
   return ::fcntl(fd, F_SETFL, on ? (flags | O_DIRECT) : (flags & ~O_DIRECT)) == 0;
 }
 
-// Writes all `size` bytes at the descriptor's offset; returns 0 or the errno of the failure.
-// `direct` says whether O_DIRECT is on. A file system may still refuse an O_DIRECT write
-// (EINVAL), and after a short one the offset need not be aligned any more: either way the rest
-// of the file is written through the page cache, so the stream goes on and a full disk is still
-// reported by the buffered write that follows.
+OutputError write_error(const std::string& name, int error) {
+  return OutputError("cannot write output '" + name + "': " + std::strerror(error));
+}
+
+}  // namespace
+
+// A file system may still refuse an O_DIRECT write (EINVAL), and after a short one the offset
+// need not be aligned any more: either way the rest of the file goes through the page cache, so
+// the stream goes on and a full disk is still reported by the buffered write that follows.
 int write_fully(int fd, const char* data, std::size_t size, bool& direct) noexcept {
   while (size > 0) {
     const ssize_t n = ::write(fd, data, size);
@@ -46,12 +50,6 @@ int write_fully(int fd, const char* data, std::size_t size, bool& direct) noexce
   }
   return 0;
 }
-
-OutputError write_error(const std::string& name, int error) {
-  return OutputError("cannot write output '" + name + "': " + std::strerror(error));
-}
-
-}  // namespace
 
 void DirectFileWriter::FreeDeleter::operator()(char* p) const noexcept {
   std::free(p);

@@ -14,6 +14,13 @@
 
 namespace steadyfeed::detail {
 
+// Writes all `size` bytes at the descriptor's offset; returns 0, or the errno of the failure
+// (EIO for a write that makes no progress, so that nothing loops forever). `direct` says
+// whether O_DIRECT is on; it is turned off, and the rest written through the page cache, when
+// the file system refuses an O_DIRECT write or after a short one. Shared by both FileOutput
+// modes so that they fail the same way.
+int write_fully(int fd, const char* data, std::size_t size, bool& direct) noexcept;
+
 // Writes one regular file from its current offset 0 with O_DIRECT (see above). Not thread-safe:
 // one producer calls write() and finish().
 class DirectFileWriter {

@@ -65,15 +65,9 @@ FileOutput::~FileOutput() {
 }
 
 void FileOutput::write_all(const char* data, std::size_t size) {
-  while (size > 0) {
-    const ssize_t n = ::write(fd_, data, size);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw OutputError(system_message("cannot write output", name_, errno));
-    }
-    data += n;
-    size -= static_cast<std::size_t>(n);
-  }
+  bool direct = false;
+  if (const int error = detail::write_fully(fd_, data, size, direct))
+    throw OutputError(system_message("cannot write output", name_, error));
 }
 
 void FileOutput::write(const char* data, std::size_t size) {
