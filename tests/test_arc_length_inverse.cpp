@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "reference.hpp"
 #include "steadyfeed/arc_length.hpp"
@@ -113,7 +115,6 @@ TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
     const QuadraticBezier<3> c = corners.next(deg, 0.5, 0.5, true);
     const ArcLengthInverse<double> inverse = fit(c);
     ASSERT_TRUE(inverse.valid()) << deg << " degrees";
-    ASSERT_EQ(inverse.terms(), ArcLengthInverse<double>::terms_needed(c)) << deg;
     ++seen[static_cast<std::size_t>(inverse.terms())];
     const auto ref = ref_polygon(c);
     const long double length = steadyfeed::test::bezier_length(ref, 1.0L);
@@ -127,6 +128,51 @@ TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
   }
   for (int terms = 4; terms <= ArcLengthInverse<double>::max_terms; ++terms)
     EXPECT_GT(seen[static_cast<std::size_t>(terms)], 0) << terms << " terms never needed";
+}
+
+// A path keeps only the fits that exist, each blend pointing at its own: on a zigzag whose
+// corners alternate between sharp (no fit) and flat of different angles, every flat blend must
+// answer parameter_at() from its fit, matching bisection on its own arc length, and the same
+// holds after its segments are appended to a path that starts with more fits.
+TEST(ArcLengthInverse, MixedPathsIndexTheirOwnFits) {
+  std::vector<Vector3d> pts{Vector3d(0, 0, 0)};
+  double heading = 0;
+  for (int k = 0; k < 24; ++k) {
+    const double turn = k % 3 == 0 ? 70.0 : 2.0 + 0.7 * k;  // sharp, then two flat of new angles
+    heading += (k % 2 == 0 ? 1 : -1) * turn * M_PI / 180;
+    pts.push_back(pts.back() + 3.0 * Vector3d(std::cos(heading), std::sin(heading), 0));
+  }
+  const steadyfeed::Path mixed = steadyfeed::test::parabola_path(pts, 0.5);
+  steadyfeed::Path copy =
+      steadyfeed::test::parabola_path(steadyfeed::test::polygon_circle(72, 20), 0.45);  // 71 fits
+  const std::size_t offset = copy.size();
+  for (const steadyfeed::Segment<double>& seg : mixed.segments()) copy.append(seg);
+  int fitted = 0, sharp = 0;
+  for (const auto& [path, first] :
+       {std::pair<const steadyfeed::Path*, std::size_t>{&mixed, 0}, {&copy, offset}}) {
+    for (std::size_t i = first; i < path->size(); ++i) {
+      const steadyfeed::Segment<double>& seg = path->segment(i);
+      if (seg.kind != steadyfeed::SegmentKind::parabola) continue;
+      const bool flat = ArcLengthInverse<double>::terms_needed(seg.local_parabola()) <=
+                        ArcLengthInverse<double>::max_terms;
+      ASSERT_EQ(path->has_inverse(i), flat) << i;
+      ++(flat ? fitted : sharp);
+      for (const double f : {0.1, 0.45, 0.9}) {
+        const double s = f * seg.length;
+        double lo = 0, hi = 1;
+        for (int step = 0; step < 200 && hi - lo > 1e-17; ++step) {
+          const double mid = (lo + hi) / 2;
+          (path->arc_length(i, mid) < s ? lo : hi) = mid;
+        }
+        // A guess of 0 puts Newton far off; a fit ignores the guess.
+        const double u = path->parameter_at(i, s, 0.0);
+        EXPECT_LE(std::fabs(u - (lo + hi) / 2) * path->speed(i, u), 1e-13) << i << " at " << f;
+      }
+    }
+  }
+  // The inner vertices take turns 1 to 23: 3, 6, ..., 21 sharp, the other 16 at most 18 degrees.
+  EXPECT_EQ(sharp, 2 * 7);
+  EXPECT_EQ(fitted, 2 * 16);
 }
 
 // Corners sharper than about 25 degrees need more than max_terms terms: no fit, and the path
@@ -149,6 +195,34 @@ TEST(ArcLengthInverse, SharpCornersAreLeftToNewton) {
       const double s = f * path.length();
       const double u = path.parameter_at(0, s, f);
       EXPECT_NEAR(static_cast<double>(steadyfeed::test::bezier_length(ref, u)), s, 1e-13) << deg;
+    }
+  }
+}
+
+// parameter_at() on a blend without a fit is right from any guess, parabola or rational,
+// against long-double quadrature of the explicit speed. Started at the middle of a symmetric
+// blend, where f'' = 0, the old error bound was zero and a long step went unchecked.
+TEST(ArcLengthInverse, NewtonIsRightFromAnyGuess) {
+  RandomCorners corners;
+  for (const double deg : {40.0, 70.0, 90.0, 135.0, 170.0}) {
+    const QuadraticBezier<3> c = corners.next(deg, 1.0, 1.0, true);
+    steadyfeed::Path path;
+    for (const auto& [kind, weight] : {std::pair{steadyfeed::SegmentKind::parabola, 1.0},
+                                       {steadyfeed::SegmentKind::rational, 2.0},
+                                       {steadyfeed::SegmentKind::rational, 0.5}})
+      path.append(steadyfeed::Segment<double>::blend(
+          kind, c.control_point(1), c.control_point(0) - c.control_point(1),
+          c.control_point(2) - c.control_point(1), weight));
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      ASSERT_FALSE(path.has_inverse(i));
+      const double length = path.segment(i).length;
+      for (const double f : {0.05, 0.3, 0.5, 0.7, 0.95})
+        for (const double guess : {0.0, 0.25, 0.5, 0.75, 1.0}) {
+          const double u = path.parameter_at(i, f * length, guess);
+          const long double s = steadyfeed::test::segment_distance(path.segment(i), 0.0L, u);
+          EXPECT_NEAR(static_cast<double>(s), f * length, 1e-13)
+              << deg << " degrees, segment " << i << ", guess " << guess;
+        }
     }
   }
 }

@@ -395,7 +395,9 @@ TEST(Cli, SlicerCorpus) {
     ASSERT_EQ(r.code, 0) << r.err;
     check_rows(parse_csv(read_file(out)), 0.01, 150, false);
     const nlohmann::json j = nlohmann::json::parse(read_file(report));
-    EXPECT_LT(j["totals"]["max_ripple"].get<double>(), 1e-6);
+    // Rounding, not the solver: up to 1.5e-12 here. An unchecked Newton exit in parameter_at()
+    // once left 4e-9 on testgeometry.gcode.
+    EXPECT_LT(j["totals"]["max_ripple"].get<double>(), 1e-10);
     EXPECT_LE(j["totals"]["max_deviation_mm"].get<double>(), 0.05 + 1e-12);
     EXPECT_GT(j["totals"]["ticks"].get<double>(), 1000);
   }

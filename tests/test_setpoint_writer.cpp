@@ -274,10 +274,11 @@ class SlowDisk final : public steadyfeed::ByteSink {
 };
 
 // The split follows the slower thread: a slow worker hands formatting to the caller, a slow
-// caller (a costly plan) hands it to the worker; the bytes stay the same either way. "Slow" is
-// three times what formatting a whole block takes on one thread here, measured first, so that
-// the side made slow stays the slower one under sanitizers and on a loaded machine (a fixed
-// 5 ms once lost to formatting under ThreadSanitizer).
+// caller (a costly plan) hands it to the worker; the bytes stay the same either way. The disk
+// sleeps, per write (two per block), three times what formatting a whole block takes on one
+// thread here, measured first, and at least 5 ms; the caller sleeps as long per block, and at
+// least 30 ms. So the side made slow stays the slower one under sanitizers and on a loaded
+// machine (a fixed 5 ms once lost to formatting under ThreadSanitizer).
 TEST(ThreadedCsv, TheShareMovesToTheFasterThread) {
   constexpr int blocks = 30;
   const std::vector<TickRecord> records = repeating_records(blocks * block, 13);
@@ -287,6 +288,7 @@ TEST(ThreadedCsv, TheShareMovesToTheFasterThread) {
                              std::chrono::steady_clock::now() - started) /
                          blocks;
   const auto slow = std::max(std::chrono::microseconds(5000), 3 * per_block);
+  const auto slow_caller_floor = std::chrono::microseconds(30000);
   {
     SlowDisk disk(slow);
     steadyfeed::ThreadedCsvWriter writer(disk);
@@ -300,7 +302,7 @@ TEST(ThreadedCsv, TheShareMovesToTheFasterThread) {
     steadyfeed::MemoryOutput out;
     steadyfeed::ThreadedCsvWriter writer(out);
     for (std::size_t i = 0; i < records.size(); ++i) {
-      if (i % block == 0) std::this_thread::sleep_for(slow);
+      if (i % block == 0) std::this_thread::sleep_for(std::max(slow, slow_caller_floor));
       writer.on_tick(records[i]);
     }
     writer.finish();

@@ -100,25 +100,28 @@ TEST(ShortestDouble, EqualsToCharsOnShortDecimals) {
   EXPECT_EQ(compare.mismatches, 0);
 }
 
-// The digits are written in two blocks of eight below the leading one. Integers x 10^8 + y
-// below 2^53 print every digit of both blocks: every value of each block's high and low four
-// digits, every single digit in every position and a million random blocks.
+// The digits are written in two blocks of eight below the leading one. An integer x 10^8 + y
+// below 2^53 whose last digit is not zero prints all of its digits where they stand (no trailing
+// zero is stripped): x fills the first block and y the second. Every value of the first block's
+// low half and of its high half up to 9007 (beyond that x 10^8 passes 2^53), every value of the
+// second block's halves, every digit in every position, and a million random pairs.
 TEST(ShortestDouble, EqualsToCharsOnEveryDigitInEveryBlockPosition) {
   Compare compare;
+  // y | 1 keeps the last digit odd, so nonzero.
   const auto both = [&](std::uint64_t x, std::uint64_t y) {
-    compare(static_cast<double>(x * 100000000 + y));  // x in the first block, y in the second
-    compare(static_cast<double>(100000000 + x));      // x alone in the second block
+    compare(static_cast<double>(x * 100000000 + (y | 1)));
   };
-  for (std::uint64_t low = 0; low < 10000; ++low) {
-    both(low, 99999999 - low);
-    both(low * 10000, low * 10000 + 9999 - low);
+  for (std::uint64_t half = 0; half < 10000; ++half) {
+    both(half, half * 10000 + 1);                    // first block's low half, second's high half
+    both(1, 10000 * (9999 - half) + half);           // second block's low and high halves
+    if (half <= 9007) both(half * 10000, 12345679);  // first block's high half
   }
   std::uint64_t power = 1;
   for (int position = 0; position < 8; ++position, power *= 10)
     for (std::uint64_t digit = 0; digit <= 9; ++digit)
       both(digit * power, 99999999 - digit * power);
   std::mt19937_64 rng(8);
-  std::uniform_int_distribution<std::uint64_t> block(0, 89999999), any(0, 99999999);
+  std::uniform_int_distribution<std::uint64_t> block(0, 90071991), any(0, 99999999);
   for (int k = 0; k < 1000000; ++k) both(block(rng), any(rng));
   EXPECT_EQ(compare.mismatches, 0);
 }

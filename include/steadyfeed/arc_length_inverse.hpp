@@ -42,7 +42,8 @@ class ArcLengthInverse {
   // [mm], with `arc(u)` its arc length from 0 to u [mm]. The nodes come from the speed alone
   // (a square root each): the speed's interpolant is integrated into a polynomial s(u), which
   // is inverted at the nodes by Newton; `arc` then checks the result at three points.
-  // Planning time: a few thousand instructions, most of them in the two interpolations.
+  // Planning time: about 3 500 instructions for 10 terms (callgrind), a third of them in the
+  // two interpolations and a quarter in the node solve.
   template <typename Arc>
   static ArcLengthInverse fit(const QuadraticBezier<3, Scalar>& curve, Scalar length,
                               const Arc& arc) {
@@ -147,6 +148,9 @@ class ArcLengthInverse {
   // not converged after max_newton_steps.
   template <int Lanes>
   static bool node_parameters(const Work& s_poly, int terms, Scalar length, Work& t_out) {
+    // Widths step by four (two SSE2 or one AVX register): four instantiations cover 3 to 16 terms.
+    static_assert(Lanes % 4 == 0 && Lanes <= max_terms, "lanes come in fours, at most max_terms");
+    if (terms > Lanes) return false;  // not reached: fit() picks Lanes >= terms
     using Nodes = Eigen::Array<double, Lanes, 1>;
     const Work& x = chebyshev_points(terms);
     Nodes t;
@@ -214,8 +218,10 @@ class ArcLengthInverse {
       return t;
     }();
     // The sums run over samples j < n and terms k < n only, each row over all max_terms
-    // entries: past n they are exact zeros (in the tables and in f), which leave every sum bit
-    // for bit as it is, and the fixed row length keeps the accumulators in vector registers.
+    // entries (the fixed row length keeps the accumulators in vector registers). Every product
+    // left out or added past n is +0 or -0 (a zero table entry, or cheb[k] = 0 for k >= n), and
+    // adding a zero to a sum that started at +0 never changes it, so the result is bit for bit
+    // that of the full max_terms x max_terms sums.
     Work cheb{}, mono{};
     const auto& series = tables.series[static_cast<std::size_t>(n)];
     for (int j = 0; j < n; ++j)

@@ -267,8 +267,8 @@ class LinearDelta {
     const double v2 = v.x() * v.x() + v.y() * v.y();
     const Lanes dx = p.x() - lanes_x_, dy = p.y() - lanes_y_;
     const Lanes h2 = lanes_arm2_ - dx * dx - dy * dy;
-    // Inside the workspace h2 >= min_h2 > 0, where no clamp is needed. 1/h is taken as h / h2,
-    // one correctly rounded division of the root (it still waits for the root).
+    // Inside the workspace h2 >= min_h2 > 0, where no clamp is needed. 1/h as h / h2 is one
+    // correctly rounded division, as 1 / h would be, and no faster: both wait for the root.
     const Lanes h = h2.sqrt();
     const Lanes inv_h = h / h2;
     const Lanes lin = (dx * v.x() + dy * v.y()) * inv_h;  // -dh/dt

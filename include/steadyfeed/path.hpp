@@ -43,7 +43,7 @@ class BasicPath {
   using Vector = Eigen::Matrix<Scalar, 3, 1>;
   // Capacity of a rational blend's arc-length table (panels).
   static constexpr int table_panels = 64;
-  // Most Newton steps parameter_at() takes; each step at least halves the bracket.
+  // Most Newton steps parameter_at() takes; each stays inside a bracket of the root [-].
   static constexpr int max_newton_steps = 12;
   // Segments a cursor scans linearly before it switches to binary search.
   static constexpr std::size_t linear_scan = 8;
@@ -160,13 +160,17 @@ class BasicPath {
     }
   }
 
-  // Parameter u in segment i whose arc length from the segment start is `s_local` [mm]. Flat
-  // parabolic blends answer from their fitted inverse (see ArcLengthInverse, has_inverse());
-  // every other blend by a safeguarded Newton iteration from `guess`: at most max_newton_steps
-  // steps, each kept inside a bracket that is bisected when the step would leave it. Each step adds
-  // the second-order (Chebyshev) correction -f'' dN^2 / (2 f'), f' = |b'|, f'' = b'.b''/|b'|, so
-  // that its error is of order (f''/f')^2 dN^3; once that bound is below rounding the step is taken
-  // without a further arc-length evaluation. Exact for lines.
+  // Parameter u in segment i whose arc length from the segment start is `s_local` [mm], for any
+  // `guess` in [0, 1]. Flat parabolic blends answer from their fitted inverse (see
+  // ArcLengthInverse, has_inverse()); every other blend by a safeguarded Newton iteration from
+  // `guess`: at most max_newton_steps steps, each kept inside a bracket of the root that is
+  // bisected when the step would leave it. Each step adds the second-order (Chebyshev)
+  // correction -f'' dN^2 / (2 f'), f = s(u), f' = |b'|, f'' = b'.b''/|b'|, which leaves an error
+  // of (f''^2 / (2 f'^2) - f''' / (6 f')) dN^3 to leading order. On a parabola
+  // f''' / f' = |b''|^2 / |b'|^2 - (f''/f')^2 exactly, so once twice that bound is below rounding
+  // the step is taken without a further arc-length evaluation; a rational blend and a bisection
+  // step are always checked. (With f''' left out, a step from near the middle of a sharp blend,
+  // where f'' = 0, was once taken unchecked 0.02 mm off.) Exact for lines.
   Scalar parameter_at(std::size_t i, Scalar s_local, Scalar guess) const noexcept {
     const Segment<Scalar>& seg = segments_[i];
     if (!(seg.length > Scalar(0))) return Scalar(0);
@@ -194,9 +198,12 @@ class BasicPath {
       const Scalar ratio = jet.first.dot(jet.second) / (d1 * d1);  // f'' / f'
       const Scalar newton = -f / d1;
       Scalar next = u + newton - ratio * newton * newton / Scalar(2);
-      if (!(next > lo && next < hi)) next = (lo + hi) / Scalar(2);
-      const Scalar left = ratio * ratio * std::fabs(newton * newton * newton) * d1;  // [mm]
-      u = next;
+      const bool inside = next > lo && next < hi;
+      u = inside ? next : (lo + hi) / Scalar(2);
+      if (!inside || seg.kind != SegmentKind::parabola) continue;
+      const Scalar third = jet.second.squaredNorm() / (d1 * d1) - ratio * ratio;  // f''' / f'
+      const Scalar left = (ratio * ratio + std::fabs(third) / Scalar(3)) *
+                          std::fabs(newton * newton * newton) * d1;  // twice the bound [mm]
       if (left <= tolerance) break;
     }
     return u;

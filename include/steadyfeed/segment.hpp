@@ -39,7 +39,7 @@ struct Segment {
   using Vector = Eigen::Matrix<Scalar, 3, 1>;
 
   SegmentKind kind = SegmentKind::line;  // geometry type
-  std::int32_t inverse = -1;             // parabolas: index of the fitted u(s) in the path, or -1
+  std::int32_t inverse = -1;             // index of a fitted u(s), -1 for none; set by append()
   Vector p0 = Vector::Zero();            // start point [mm]
   Vector p1 = Vector::Zero();            // blends: the polyline vertex; lines: unused [mm]
   Vector p2 = Vector::Zero();            // end point [mm]
