@@ -2,12 +2,16 @@
 // against finite differences of an explicit rational sum.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <random>
+#include <vector>
 
 #include <Eigen/Geometry>
 
 #include "reference.hpp"
 #include "steadyfeed/rational_bezier.hpp"
+#include "steadyfeed/segment.hpp"
 
 namespace {
 
@@ -104,6 +108,41 @@ TEST(RationalBezier, ZeroMiddleWeightIsTheChord) {
   p << Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(2, 0, 0);
   const RationalBezier<2> c(p, Eigen::Vector3d(1, 0, 1));
   for (double u : {0.0, 0.3, 0.5, 1.0}) EXPECT_NEAR(c.point(u).y(), 0.0, 1e-15);
+}
+
+// Segment::rational_third() (used by the Newton bound in BasicPath::parameter_at) against third
+// differences of the explicit long-double rational sum, for weights from 0.2 to 8.
+TEST(RationalBezier, SegmentThirdDerivativeMatchesDifferences) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coord(-3, 3);
+  for (const double w : {0.2, 0.5, 0.7071, 1.0, 2.0, 8.0}) {
+    const Eigen::Vector3d vertex(coord(rng), coord(rng), coord(rng));
+    const Eigen::Vector3d e0(coord(rng), coord(rng), coord(rng));
+    const Eigen::Vector3d e2(coord(rng), coord(rng), coord(rng));
+    const auto seg =
+        steadyfeed::Segment<double>::blend(steadyfeed::SegmentKind::rational, vertex, e0, e2, w);
+    typename RationalBezier<2>::ControlPoints cp;
+    cp << Eigen::Vector3d(vertex + e0), vertex, Eigen::Vector3d(vertex + e2);
+    const auto poly = ref::to_ref(cp);
+    const std::vector<long double> wl{1.0L, w, 1.0L};
+    const long double h = 1e-4L;
+    for (const double u : {0.0, 0.2, 0.5, 0.77, 1.0}) {
+      std::array<std::array<long double, 3>, 4> at{};
+      for (int k = 0; k < 4; ++k) {
+        const auto p = ref::rational_point(poly, wl, u + (k - 1.5L) * h);
+        for (int d = 0; d < 3; ++d)
+          at[static_cast<std::size_t>(k)][static_cast<std::size_t>(d)] = p[d];
+      }
+      const Eigen::Vector3d third = seg.rational_third(u, seg.jet(u));
+      for (int d = 0; d < 3; ++d) {
+        const auto c = [&](int k) {
+          return at[static_cast<std::size_t>(k)][static_cast<std::size_t>(d)];
+        };
+        const double fd3 = static_cast<double>((c(3) - 3 * c(2) + 3 * c(1) - c(0)) / (h * h * h));
+        EXPECT_NEAR(third(d), fd3, 1e-4 * (1 + std::fabs(fd3))) << "weight " << w << ", u " << u;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -166,11 +166,12 @@ class BasicPath {
   // `guess`: at most max_newton_steps steps, each kept inside a bracket of the root that is
   // bisected when the step would leave it. Each step adds the second-order (Chebyshev)
   // correction -f'' dN^2 / (2 f'), f = s(u), f' = |b'|, f'' = b'.b''/|b'|, which leaves an error
-  // of (f''^2 / (2 f'^2) - f''' / (6 f')) dN^3 to leading order. On a parabola
-  // f''' / f' = |b''|^2 / |b'|^2 - (f''/f')^2 exactly, so once twice that bound is below rounding
-  // the step is taken without a further arc-length evaluation; a rational blend and a bisection
-  // step are always checked. (With f''' left out, a step from near the middle of a sharp blend,
-  // where f'' = 0, was once taken unchecked 0.02 mm off.) Exact for lines.
+  // of (f''^2 / (2 f'^2) - f''' / (6 f')) dN^3 to leading order, with
+  // f''' / f' = (|b''|^2 + b'.b''') / |b'|^2 - (f''/f')^2. Once twice that bound is below rounding
+  // the step is taken without a further arc-length evaluation (b''' = 0 on a parabola; a
+  // rational blend's comes from its quadratic denominator); a bisection step is always checked.
+  // (With f''' left out, a step from near the middle of a sharp blend, where f'' = 0, was once
+  // taken unchecked 0.02 mm off.) Exact for lines.
   Scalar parameter_at(std::size_t i, Scalar s_local, Scalar guess) const noexcept {
     const Segment<Scalar>& seg = segments_[i];
     if (!(seg.length > Scalar(0))) return Scalar(0);
@@ -197,13 +198,18 @@ class BasicPath {
       }
       const Scalar ratio = jet.first.dot(jet.second) / (d1 * d1);  // f'' / f'
       const Scalar newton = -f / d1;
-      Scalar next = u + newton - ratio * newton * newton / Scalar(2);
-      const bool inside = next > lo && next < hi;
-      u = inside ? next : (lo + hi) / Scalar(2);
-      if (!inside || seg.kind != SegmentKind::parabola) continue;
-      const Scalar third = jet.second.squaredNorm() / (d1 * d1) - ratio * ratio;  // f''' / f'
+      const Scalar next = u + newton - ratio * newton * newton / Scalar(2);
+      if (!(next > lo && next < hi)) {
+        u = (lo + hi) / Scalar(2);
+        continue;
+      }
+      // f''' / f' = (|b''|^2 + b'.b''') / |b'|^2 - (f''/f')^2.
+      Scalar third = jet.second.squaredNorm() / (d1 * d1) - ratio * ratio;
+      if (seg.kind == SegmentKind::rational)
+        third += seg.rational_third(u, jet).dot(jet.first) / (d1 * d1);
       const Scalar left = (ratio * ratio + std::fabs(third) / Scalar(3)) *
                           std::fabs(newton * newton * newton) * d1;  // twice the bound [mm]
+      u = next;
       if (left <= tolerance) break;
     }
     return u;

@@ -92,6 +92,17 @@ struct Segment {
     }
   }
 
+  // Third derivative d3 point / du3 at u of a rational blend [mm], from `j` = jet(u): the
+  // numerator and the denominator W(u) = (1 - u)^2 + 2 weight u (1 - u) + u^2 of the curve are
+  // quadratics, so b''' = -3 (W' b'' + W'' b') / W.
+  Vector rational_third(Scalar u, const SegmentJet<Scalar>& j) const noexcept {
+    const Scalar v = Scalar(1) - u;
+    const Scalar w = v * v + Scalar(2) * weight * u * v + u * u;
+    const Scalar w1 = Scalar(2) * (Scalar(1) - weight) * (Scalar(2) * u - Scalar(1));
+    const Scalar w2 = Scalar(4) * (Scalar(1) - weight);
+    return Scalar(-3) * (w1 * j.second + w2 * j.first) / w;
+  }
+
   // Position at u [mm].
   Vector point(Scalar u) const noexcept { return jet(u).point; }
 
