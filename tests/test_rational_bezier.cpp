@@ -110,7 +110,7 @@ TEST(RationalBezier, ZeroMiddleWeightIsTheChord) {
   for (double u : {0.0, 0.3, 0.5, 1.0}) EXPECT_NEAR(c.point(u).y(), 0.0, 1e-15);
 }
 
-// Segment::rational_third() (used by the Newton bound in BasicPath::parameter_at) against third
+// Segment::third_derivative() (used by the Newton bound in BasicPath::parameter_at) against third
 // differences of the explicit long-double rational sum, for weights from 0.2 to 8.
 TEST(RationalBezier, SegmentThirdDerivativeMatchesDifferences) {
   std::mt19937 rng(11);
@@ -133,7 +133,7 @@ TEST(RationalBezier, SegmentThirdDerivativeMatchesDifferences) {
         for (int d = 0; d < 3; ++d)
           at[static_cast<std::size_t>(k)][static_cast<std::size_t>(d)] = p[d];
       }
-      const Eigen::Vector3d third = seg.rational_third(u, seg.jet(u));
+      const Eigen::Vector3d third = seg.third_derivative(u, seg.jet(u));
       for (int d = 0; d < 3; ++d) {
         const auto c = [&](int k) {
           return at[static_cast<std::size_t>(k)][static_cast<std::size_t>(d)];

@@ -204,9 +204,9 @@ class BasicPath {
         continue;
       }
       // f''' / f' = (|b''|^2 + b'.b''') / |b'|^2 - (f''/f')^2.
-      Scalar third = jet.second.squaredNorm() / (d1 * d1) - ratio * ratio;
-      if (seg.kind == SegmentKind::rational)
-        third += seg.rational_third(u, jet).dot(jet.first) / (d1 * d1);
+      const Scalar third =
+          (jet.second.squaredNorm() + jet.first.dot(seg.third_derivative(u, jet))) / (d1 * d1) -
+          ratio * ratio;
       const Scalar left = (ratio * ratio + std::fabs(third) / Scalar(3)) *
                           std::fabs(newton * newton * newton) * d1;  // twice the bound [mm]
       u = next;

@@ -92,10 +92,11 @@ struct Segment {
     }
   }
 
-  // Third derivative d3 point / du3 at u of a rational blend [mm], from `j` = jet(u): the
-  // numerator and the denominator W(u) = (1 - u)^2 + 2 weight u (1 - u) + u^2 of the curve are
-  // quadratics, so b''' = -3 (W' b'' + W'' b') / W.
-  Vector rational_third(Scalar u, const SegmentJet<Scalar>& j) const noexcept {
+  // Third derivative d3 point / du3 at u [mm], from `j` = jet(u): zero on lines and parabolas;
+  // a rational blend's numerator and denominator W(u) = (1 - u)^2 + 2 weight u (1 - u) + u^2
+  // are quadratics, so there b''' = -3 (W' b'' + W'' b') / W.
+  Vector third_derivative(Scalar u, const SegmentJet<Scalar>& j) const noexcept {
+    if (kind != SegmentKind::rational) return Vector::Zero();
     const Scalar v = Scalar(1) - u;
     const Scalar w = v * v + Scalar(2) * weight * u * v + u * u;
     const Scalar w1 = Scalar(2) * (Scalar(1) - weight) * (Scalar(2) * u - Scalar(1));
