@@ -21,11 +21,11 @@ bool set_direct(int fd, bool on) noexcept {
   return ::fcntl(fd, F_SETFL, on ? (flags | O_DIRECT) : (flags & ~O_DIRECT)) == 0;
 }
 
+}  // namespace
+
 OutputError write_error(const std::string& name, int error) {
   return OutputError("cannot write output '" + name + "': " + std::strerror(error));
 }
-
-}  // namespace
 
 // A file system may still refuse an O_DIRECT write (EINVAL), and after a short one the offset
 // need not be aligned any more: either way the rest of the file goes through the page cache, so

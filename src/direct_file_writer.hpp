@@ -12,6 +12,8 @@
 #include <string>
 #include <thread>
 
+#include "steadyfeed/setpoint_writer.hpp"
+
 namespace steadyfeed::detail {
 
 // Writes all `size` bytes at the descriptor's offset; returns 0, or the errno of the failure
@@ -20,6 +22,9 @@ namespace steadyfeed::detail {
 // the file system refuses an O_DIRECT write or after a short one. Shared by both FileOutput
 // modes so that they fail the same way.
 int write_fully(int fd, const char* data, std::size_t size, bool& direct) noexcept;
+
+// The OutputError both FileOutput modes throw for errno `error` writing output `name`.
+OutputError write_error(const std::string& name, int error);
 
 // Writes one regular file from its current offset 0 with O_DIRECT (see above). Not thread-safe:
 // one producer calls write() and finish().

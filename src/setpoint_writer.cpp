@@ -67,7 +67,7 @@ FileOutput::~FileOutput() {
 void FileOutput::write_all(const char* data, std::size_t size) {
   bool direct = false;
   if (const int error = detail::write_fully(fd_, data, size, direct))
-    throw OutputError(system_message("cannot write output", name_, error));
+    throw detail::write_error(name_, error);
 }
 
 void FileOutput::write(const char* data, std::size_t size) {
