@@ -105,29 +105,59 @@ TEST(ArcLengthInverse, FlatBlendsMatchIndependentQuadrature) {
   EXPECT_GE(fitted, symmetric);
 }
 
-// The fit solves its nodes in 4, 8, 12 or 16 vector lanes, chosen by the number of terms:
-// equal-leg corners from 0.001 to 24 degrees need every count from 4 to 16, and each fit must
-// exist and meet the tolerance against the long-double quadrature, whichever width solved it.
+// The fit solves its nodes in 4, 8, 12 or 16 vector lanes, chosen by the number of nodes it
+// solves: all of them, or half for equal legs (to rounding of the unit directions). Corners from
+// 0.001 to 24 degrees need every term count from 4 to 16, with equal legs (the odd fit) and with
+// legs 0.5 and 0.5000005 mm (the general one); each fit must exist, say which kind it is, and meet
+// the tolerance against the long-double quadrature, whichever width solved it.
 TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
-  RandomCorners corners;
-  std::array<int, ArcLengthInverse<double>::max_terms + 1> seen{};
-  for (double deg = 0.001; deg <= 24.0; deg *= 1.08) {
-    const QuadraticBezier<3> c = corners.next(deg, 0.5, 0.5, true);
-    const ArcLengthInverse<double> inverse = fit(c);
-    ASSERT_TRUE(inverse.valid()) << deg << " degrees";
-    ++seen[static_cast<std::size_t>(inverse.terms())];
-    const auto ref = ref_polygon(c);
-    const long double length = steadyfeed::test::bezier_length(ref, 1.0L);
-    const double tolerance =
-        64 * std::numeric_limits<double>::epsilon() * std::max(static_cast<double>(length), 1.0);
-    for (const double f : {0.0, 0.013, 0.31, 0.5, 0.77, 0.996, 1.0}) {
-      const double s = f * static_cast<double>(length);
-      const long double s_back = steadyfeed::test::bezier_length(ref, inverse(s));
-      EXPECT_LE(std::fabs(static_cast<double>(s_back - s)), tolerance) << deg << " at " << f;
+  for (const double out_leg : {0.5, 0.5000005}) {
+    const bool equal = out_leg == 0.5;
+    RandomCorners corners;
+    std::array<int, ArcLengthInverse<double>::max_terms + 1> seen{};
+    for (double deg = 0.001; deg <= 24.0; deg *= 1.08) {
+      // Relative to the vertex, as the path fits its blends: far from the origin the rounding
+      // of the coordinates would make equal legs unequal by more than the odd fit accepts.
+      const Vector3d d0 = corners.direction();
+      Vector3d n = corners.direction();
+      n = (n - n.dot(d0) * d0).normalized();
+      const QuadraticBezier<3> curve =
+          corner(Vector3d::Zero(), d0, n, deg * M_PI / 180, 0.5, out_leg);
+      const ArcLengthInverse<double> inverse = fit(curve);
+      ASSERT_TRUE(inverse.valid()) << deg << " degrees, out leg " << out_leg;
+      EXPECT_EQ(inverse.symmetric(), equal) << deg << " degrees";
+      ++seen[static_cast<std::size_t>(inverse.terms())];
+      const auto ref = ref_polygon(curve);
+      const long double length = steadyfeed::test::bezier_length(ref, 1.0L);
+      const double tolerance =
+          64 * std::numeric_limits<double>::epsilon() * std::max(static_cast<double>(length), 1.0);
+      for (const double f : {0.0, 0.013, 0.31, 0.5, 0.77, 0.996, 1.0}) {
+        const double s = f * static_cast<double>(length);
+        const long double s_back = steadyfeed::test::bezier_length(ref, inverse(s));
+        EXPECT_LE(std::fabs(static_cast<double>(s_back - s)), tolerance)
+            << deg << " degrees, out leg " << out_leg << " at " << f;
+      }
     }
+    for (int terms = 4; terms <= ArcLengthInverse<double>::max_terms; ++terms)
+      EXPECT_GT(seen[static_cast<std::size_t>(terms)], 0)
+          << terms << " terms never needed, out leg " << out_leg;
   }
-  for (int terms = 4; terms <= ArcLengthInverse<double>::max_terms; ++terms)
-    EXPECT_GT(seen[static_cast<std::size_t>(terms)], 0) << terms << " terms never needed";
+}
+
+// The checks reject a fit that misses: a length 1e-9 relative longer than the curve's arc(1)
+// moves u at the far end off 1 (the end check), and an arc that reads 1e-9 mm long everywhere
+// but at 0 disagrees inside (the middle check).
+TEST(ArcLengthInverse, AFitThatMissesIsRejected) {
+  RandomCorners corners;
+  for (const bool equal : {true, false}) {
+    const QuadraticBezier<3> c = corners.next(6.0, 0.5, 0.6, equal);
+    const QuadraticArcLength<3> arc(c);
+    const auto exact = [&](double u) { return arc(u); };
+    ASSERT_TRUE(ArcLengthInverse<double>::fit(c, arc(1.0), exact).valid()) << equal;
+    EXPECT_FALSE(ArcLengthInverse<double>::fit(c, arc(1.0) * (1 + 1e-9), exact).valid()) << equal;
+    const auto offset = [&](double u) { return arc(u) + (u > 0 ? 1e-9 : 0.0); };
+    EXPECT_FALSE(ArcLengthInverse<double>::fit(c, arc(1.0), offset).valid()) << equal;
+  }
 }
 
 // A path keeps only the fits that exist, each blend pointing at its own: on a zigzag whose
@@ -251,6 +281,25 @@ TEST(ArcLengthInverse, PathUsesFitsWhereTheyExistAndAgreesWithBisection) {
     }
   }
   EXPECT_EQ(blends, 71);
+}
+
+// The builder's blends have legs equal to rounding, so every one of them takes the odd fit, with
+// half the nodes: on the 72-gon, a 2000-point spiral and a zigzag of alternating turns.
+TEST(ArcLengthInverse, BuilderBlendsTakeTheOddFit) {
+  std::vector<Vector3d> zigzag;
+  for (int k = 0; k < 60; ++k)
+    zigzag.emplace_back(1.7 * k, (k % 2) * (0.05 + 0.01 * (k % 7)), 0.3 * std::sin(k));
+  for (const auto& points :
+       {steadyfeed::test::polygon_circle(72, 20), steadyfeed::test::spiral(2000, 0.1), zigzag}) {
+    const steadyfeed::Path path = steadyfeed::test::parabola_path(points, 0.45);
+    int fitted = 0;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      if (!path.has_inverse(i)) continue;
+      ++fitted;
+      EXPECT_TRUE(fit(path.segment(i).local_parabola()).symmetric()) << i;
+    }
+    EXPECT_GT(fitted, 40);
+  }
 }
 
 // A float path fits in float, to float's tolerance.

@@ -39,11 +39,12 @@ class ArcLengthInverse {
   ArcLengthInverse() noexcept = default;
 
   // Fits u(s) for the quadratic Bezier `curve` (any translation) of total arc length `length`
-  // [mm], with `arc(u)` its arc length from 0 to u [mm]. The nodes come from the speed alone
-  // (a square root each): the speed's interpolant is integrated into a polynomial s(u), which
-  // is inverted at the nodes by Newton; `arc` then checks the result at three points.
-  // Planning time: about 3 500 instructions for 10 terms (callgrind), a third of them in the
-  // two interpolations and a quarter in the node solve.
+  // = arc(1) [mm], with `arc(u)` its arc length from 0 to u [mm]. The nodes come from the speed
+  // alone (a square root each): the speed's interpolant is integrated into a polynomial s(u),
+  // which is inverted at the nodes by Newton; the result is checked at both ends and inside.
+  // A blend with equal legs (every one the path builder makes) has a speed even about u = 1/2,
+  // so only half its nodes are solved and u - 1/2 is fitted as an odd polynomial.
+  // Planning time, 10 terms (callgrind): about 2 200 instructions with equal legs, 3 400 without.
   template <typename Arc>
   static ArcLengthInverse fit(const QuadraticBezier<3, Scalar>& curve, Scalar length,
                               const Arc& arc) {
@@ -53,17 +54,29 @@ class ArcLengthInverse {
     if (terms > max_terms) return out;
     out.scale_ = Scalar(2) / length;
 
-    // s(t) for u = (t + 1) / 2, t in [-1, 1], as a polynomial: the speed's interpolant (which
-    // converges as fast as u(s), having the same branch points), integrated term by term.
     const Eigen::Vector3d a_vec =
         (curve.control_point(1) - curve.control_point(0)).template cast<double>();
     const Eigen::Vector3d b_vec =
         (curve.control_point(0) - Scalar(2) * curve.control_point(1) + curve.control_point(2))
             .template cast<double>();
+    const Eigen::Vector3d out_vec =
+        (curve.control_point(2) - curve.control_point(1)).template cast<double>();
+    // Legs equal to a few roundings of a unit vector: then the speed at u and 1 - u differs by
+    // under 4 eps relative, a few eps of the arc length, well inside the tolerance checked below.
+    const double in2 = a_vec.squaredNorm(), out2 = out_vec.squaredNorm();
+    const bool symmetric =
+        std::fabs(in2 - out2) <= 8 * std::numeric_limits<double>::epsilon() * in2;
+    // Nodes solved: all, or the positive half (x_j > 0 for j < terms / 2) and the middle one.
+    const int solved = symmetric ? terms / 2 : terms;
+
+    // s(t) for u = (t + 1) / 2, t in [-1, 1], as a polynomial: the speed's interpolant (which
+    // converges as fast as u(s), having the same branch points), integrated term by term.
     const Work& x = chebyshev_points(terms);
     Work speed{}, s_poly{};
-    for (int j = 0; j < terms; ++j) speed[j] = 2 * (a_vec + (x[j] + 1) / 2 * b_vec).norm();
-    const Work speed_poly = interpolate(speed, terms);
+    const int speeds = symmetric ? solved + terms % 2 : terms;  // with the middle x = 0
+    for (int j = 0; j < speeds; ++j) speed[j] = 2 * (a_vec + (x[j] + 1) / 2 * b_vec).norm();
+    const Work speed_poly =
+        symmetric ? interpolate_half(speed, terms, Parity::even) : interpolate(speed, terms);
     for (int k = 0; k < terms; ++k) {
       // (1/2) integral from -1 to t of t^k = (t^(k+1) - (-1)^(k+1)) / (2 (k + 1)).
       s_poly[k + 1] = speed_poly[k] / (2.0 * (k + 1));
@@ -74,14 +87,21 @@ class ArcLengthInverse {
     // t = x_j, which converges from there because s(t) is monotone and convex or concave
     // (the speed varies by no more than the ratio of the blend's legs).
     Work t{};
-    const bool converged = terms <= 4    ? node_parameters<4>(s_poly, terms, length, t)
-                           : terms <= 8  ? node_parameters<8>(s_poly, terms, length, t)
-                           : terms <= 12 ? node_parameters<12>(s_poly, terms, length, t)
-                                         : node_parameters<16>(s_poly, terms, length, t);
+    const bool converged = symmetric ? solve_nodes<true>(s_poly, terms, solved, length, t)
+                                     : solve_nodes<false>(s_poly, terms, solved, length, t);
     if (!converged) return out;  // leave this blend to the path's Newton solve
-    Work u{};
-    for (int j = 0; j < terms; ++j) u[j] = (t[j] + 1) / 2;
-    const Work coef = interpolate(u, terms);
+    Work coef{};
+    if (symmetric) {
+      // u - 1/2 = t / 2 is odd in x; the middle node, if any, has t = 0.
+      Work g{};
+      for (int j = 0; j < solved; ++j) g[j] = t[j] / 2;
+      coef = interpolate_half(g, terms, Parity::odd);
+      coef[0] += 0.5;
+    } else {
+      Work u{};
+      for (int j = 0; j < terms; ++j) u[j] = (t[j] + 1) / 2;
+      coef = interpolate(u, terms);
+    }
     for (int i = 0; i < max_terms; ++i) out.coef_[i] = static_cast<Scalar>(coef[i]);
 
     // Verified against the arc length itself. The interpolation error is close to a multiple of
@@ -89,12 +109,21 @@ class ArcLengthInverse {
     // with a point between nodes.
     const Scalar tolerance = Scalar(tolerance_eps) * std::numeric_limits<Scalar>::epsilon() *
                              std::max(length, Scalar(1));
-    for (const double xc : {-1.0, 0.03, 1.0}) {
-      const Scalar s = static_cast<Scalar>((xc + 1) / 2) * length;
-      const Scalar err = arc(out.evaluate(static_cast<Scalar>(xc))) - s;
-      if (!(std::fabs(err) <= tolerance)) return ArcLengthInverse{};
+    // At an end, arc(u) - arc(end) = speed(end) (u - end) + R with |R| <= |B| (u - end)^2, since
+    // the speed 2 |A + u B| changes by at most 2 |B| per unit of u: exact without a quadrature.
+    const double bend = b_vec.norm();
+    const double miss[2] = {static_cast<double>(out.evaluate(Scalar(-1))),
+                            static_cast<double>(out.evaluate(Scalar(1))) - 1.0};
+    const double end_speed[2] = {2 * std::sqrt(in2), 2 * std::sqrt(out2)};
+    for (int end = 0; end < 2; ++end) {
+      const double err = std::fabs(end_speed[end] * miss[end]) + bend * miss[end] * miss[end];
+      if (!(err <= static_cast<double>(tolerance))) return ArcLengthInverse{};
     }
+    const Scalar s_inside = static_cast<Scalar>(0.515) * length;
+    if (!(std::fabs(arc(out.evaluate(Scalar(0.03))) - s_inside) <= tolerance))
+      return ArcLengthInverse{};
     out.terms_ = terms;
+    out.symmetric_ = symmetric;
     return out;
   }
 
@@ -102,6 +131,8 @@ class ArcLengthInverse {
   bool valid() const noexcept { return terms_ > 0; }
   // Number of polynomial terms used (0 without a fit).
   int terms() const noexcept { return terms_; }
+  // True when the fit took the legs as equal and solved half its nodes.
+  bool symmetric() const noexcept { return symmetric_; }
 
   // u [-] at arc length s [mm] from the blend's start, clamped to [0, 1].
   Scalar operator()(Scalar s) const noexcept {
@@ -142,59 +173,96 @@ class ArcLengthInverse {
   // Planning-time scratch: coefficients or samples, with room for the s(t) polynomial.
   using Work = std::array<double, max_terms + 1>;
 
-  // Newton on s(t) = length (x_j + 1) / 2 for the `terms` Chebyshev points x_j, all nodes
-  // side by side in `Lanes` >= terms vector lanes (the lanes past terms repeat the last node,
-  // so they change neither a root nor the convergence test). Writes t_j; false if a node has
-  // not converged after max_newton_steps.
-  template <int Lanes>
-  static bool node_parameters(const Work& s_poly, int terms, Scalar length, Work& t_out) {
+  // Newton for the first `count` of the `terms` Chebyshev points x_j, in as few vector lanes
+  // (4, 8, 12 or 16) as hold them; `Odd` when s(t) - s(0) is odd, as for equal legs.
+  template <bool Odd>
+  static bool solve_nodes(const Work& s_poly, int terms, int count, Scalar length, Work& t) {
+    return count <= 4    ? node_parameters<4, Odd>(s_poly, terms, count, length, t)
+           : count <= 8  ? node_parameters<8, Odd>(s_poly, terms, count, length, t)
+           : count <= 12 ? node_parameters<12, Odd>(s_poly, terms, count, length, t)
+                         : node_parameters<16, Odd>(s_poly, terms, count, length, t);
+  }
+
+  // Newton on s(t) = length (x_j + 1) / 2 for the first `count` of the `terms` Chebyshev points
+  // x_j, all side by side in `Lanes` >= count vector lanes (the lanes past count repeat the last
+  // node, so they change neither a root nor the convergence test). With `Odd` the polynomial is
+  // s_poly[0] plus odd powers only and is evaluated in t^2, half the multiply-adds. Writes t_j;
+  // false if a node has not converged after max_newton_steps.
+  template <int Lanes, bool Odd>
+  static bool node_parameters(const Work& s_poly, int terms, int count, Scalar length,
+                              Work& t_out) {
     // Widths step by four (two SSE2 or one AVX register): four instantiations cover 3 to 16 terms.
     static_assert(Lanes % 4 == 0 && Lanes <= max_terms, "lanes come in fours, at most max_terms");
-    if (terms > Lanes) return false;  // not reached: fit() picks Lanes >= terms
+    if (count > Lanes || count < 1) return false;  // not reached: solve_nodes() picks Lanes
     using Nodes = Eigen::Array<double, Lanes, 1>;
     const Work& x = chebyshev_points(terms);
     Nodes t;
-    for (int j = 0; j < Lanes; ++j) t[j] = x[std::min(j, terms - 1)];
+    for (int j = 0; j < Lanes; ++j) t[j] = x[std::min(j, count - 1)];
     const Nodes target = (t + 1) / 2 * static_cast<double>(length);
     for (int iteration = 0; iteration < max_newton_steps; ++iteration) {
-      Nodes value = Nodes::Constant(s_poly[terms]), slope = Nodes::Zero();
-      for (int k = terms - 1; k >= 0; --k) {
-        slope = slope * t + value;  // derivative by the same Horner pass
-        value = value * t + s_poly[k];
+      Nodes value, slope;
+      if constexpr (Odd) {
+        // s = s0 + t p(t^2), s' = p(t^2) + 2 t^2 p'(t^2), p's coefficients s_poly[2m + 1].
+        const int top = (terms - 1) / 2;  // the highest odd power 2 top + 1 <= terms
+        const Nodes y = t * t;
+        Nodes p = Nodes::Constant(s_poly[2 * top + 1]), dp = Nodes::Zero();
+        for (int m = top - 1; m >= 0; --m) {
+          dp = dp * y + p;
+          p = p * y + s_poly[2 * m + 1];
+        }
+        value = t * p + s_poly[0];
+        slope = p + 2 * y * dp;
+      } else {
+        value = Nodes::Constant(s_poly[terms]);
+        slope = Nodes::Zero();
+        for (int k = terms - 1; k >= 0; --k) {
+          slope = slope * t + value;  // derivative by the same Horner pass
+          value = value * t + s_poly[k];
+        }
       }
       const Nodes step = (value - target) / slope;
       t -= step;
       // Quadratic convergence: after a step this small the error is far below rounding.
-      if (step.abs().maxCoeff() <= 1e-9) {
-        for (int j = 0; j < terms; ++j) t_out[j] = t[j];
+      if (step.abs().maxCoeff() <= 3e-8) {
+        for (int j = 0; j < count; ++j) t_out[j] = t[j];
         return true;
       }
     }
     return false;
   }
 
-  // The n Chebyshev points cos(pi (j + 1/2) / n), j < n, tabulated once for every n.
+  // The n Chebyshev points cos(pi (j + 1/2) / n), j < n, tabulated once for every n: exactly
+  // mirrored, x_(n-1-j) = -x_j and the middle one 0, so that equal legs give exactly even or odd
+  // samples.
   static const Work& chebyshev_points(int n) {
     static const auto table = [] {
       std::array<Work, max_terms + 1> t{};
       const double pi = std::acos(-1.0);
       for (int m = 1; m <= max_terms; ++m)
-        for (int j = 0; j < m; ++j) t[m][j] = std::cos(pi * (j + 0.5) / m);
+        for (int j = 0; j < m / 2; ++j) {
+          t[m][j] = std::cos(pi * (j + 0.5) / m);
+          t[m][m - 1 - j] = -t[m][j];
+        }  // t[m][m / 2] = 0 stays for odd m
       return t;
     }();
     return table[n];
   }
 
-  // Monomial coefficients of the polynomial through samples f_j at the n Chebyshev points. The
-  // samples go to Chebyshev coefficients c_k = 2/n sum_j f_j T_k(x_j) (c_0 halved), entries at
-  // most 1, and those to monomials through T_k's coefficients, which grow like 2^k but meet
-  // coefficients c_k that fall off faster for any series that has converged; both tables are
-  // made once.
-  static Work interpolate(const Work& f, int n) {
-    struct Tables {
-      std::array<std::array<Work, max_terms + 1>, max_terms + 1> series{};  // [n][j][k]
-      std::array<Work, max_terms + 1> chebyshev{};                          // [k][i] of T_k
-    };
+  // Every other entry of a Work: the even (or odd) powers or terms alone.
+  using Half = std::array<double, max_terms / 2>;
+
+  // Tables of the interpolations, made once: series[n][j][k] = (2 - [k = 0]) T_k(x_j) / n for
+  // the n-point rule and chebyshev[k][i] the coefficient of x^i in T_k; and the same with only
+  // the entries of one parity, for the samples at the positive points j < n / 2 (and the middle
+  // one): series_half[p][n][j][m] = series[n][j][2 m + p], chebyshev_half[k][m] =
+  // chebyshev[k][2 m + k mod 2] (T_k has only powers of k's parity).
+  struct Tables {
+    std::array<std::array<Work, max_terms + 1>, max_terms + 1> series{};  // [n][j][k]
+    std::array<Work, max_terms + 1> chebyshev{};                          // [k][i] of T_k
+    std::array<std::array<std::array<Half, max_terms / 2 + 1>, max_terms + 1>, 2> series_half{};
+    std::array<Half, max_terms + 1> chebyshev_half{};
+  };
+  static const Tables& interpolation_tables() {
     static const Tables tables = [] {
       Tables t;
       for (int size = 1; size <= max_terms; ++size) {
@@ -209,14 +277,30 @@ class ArcLengthInverse {
             t1 = t2;
           }
         }
+        for (int parity = 0; parity < 2; ++parity)
+          for (int j = 0; j <= size / 2; ++j)
+            for (int m = 0; 2 * m + parity < max_terms; ++m)
+              t.series_half[parity][size][j][m] = t.series[size][j][2 * m + parity];
       }
       t.chebyshev[0][0] = 1;
       t.chebyshev[1][1] = 1;
       for (int k = 2; k <= max_terms; ++k)
         for (int i = 0; i <= max_terms; ++i)
           t.chebyshev[k][i] = (i > 0 ? 2 * t.chebyshev[k - 1][i - 1] : 0.0) - t.chebyshev[k - 2][i];
+      for (int k = 0; k < max_terms; ++k)
+        for (int m = 0; 2 * m + k % 2 < max_terms; ++m)
+          t.chebyshev_half[k][m] = t.chebyshev[k][2 * m + k % 2];
       return t;
     }();
+    return tables;
+  }
+
+  // Monomial coefficients of the polynomial through samples f_j at the n Chebyshev points. The
+  // samples go to Chebyshev coefficients c_k = 2/n sum_j f_j T_k(x_j) (c_0 halved), entries at
+  // most 1, and those to monomials through T_k's coefficients, which grow like 2^k but meet
+  // coefficients c_k that fall off faster for any series that has converged.
+  static Work interpolate(const Work& f, int n) {
+    const Tables& tables = interpolation_tables();
     // The sums run over samples j < n and terms k < n only, each row over all max_terms
     // entries (the fixed row length keeps the accumulators in vector registers). Every product
     // left out or added past n is +0 or -0 (a zero table entry, or cheb[k] = 0 for k >= n), and
@@ -229,6 +313,33 @@ class ArcLengthInverse {
     for (int k = n - 1; k >= 0; --k)  // small terms first
       for (int i = 0; i < max_terms; ++i) mono[i] += cheb[k] * tables.chebyshev[k][i];
     return mono;
+  }
+
+  // Whether samples are even, f(-x) = f(x), or odd, f(-x) = -f(x).
+  enum class Parity { even, odd };
+
+  // interpolate() for samples of the given parity, given at the positive points x_j, j < n / 2,
+  // and for even samples also at the middle point x = 0 (index n / 2) when n is odd; an odd
+  // function is 0 there. By T_k(-x) = (-1)^k T_k(x) only the c_k of that parity are not zero,
+  // each twice its half sum, and they give only powers of that parity: half the rows, a quarter
+  // of the products.
+  static Work interpolate_half(const Work& f, int n, Parity parity) {
+    const Tables& tables = interpolation_tables();
+    const int p = parity == Parity::even ? 0 : 1;
+    const auto& series =
+        tables.series_half[static_cast<std::size_t>(p)][static_cast<std::size_t>(n)];
+    // c_(2m + p), and the coefficients of x^(2m + p), in vector registers.
+    using Row = Eigen::Array<double, max_terms / 2, 1>;
+    const auto row = [](const Half& h) { return Eigen::Map<const Row>(h.data()); };
+    Row cheb = Row::Zero(), mono = Row::Zero();
+    for (int j = 0; j < n / 2; ++j) cheb += row(series[j]) * (2 * f[j]);
+    if (p == 0 && n % 2 == 1) cheb += row(series[n / 2]) * f[n / 2];
+    const int top = (n - 1 - p) / 2;  // the highest term k = 2 top + p < n
+    for (int m = top; m >= 0; --m)    // small terms first
+      mono += cheb[m] * row(tables.chebyshev_half[2 * m + p]);
+    Work out{};
+    for (int i = 0; i < max_terms / 2; ++i) out[2 * i + p] = mono[i];
+    return out;
   }
 
   // The polynomial at x in [-1, 1], by Estrin's scheme over all max_terms coefficients (unused
@@ -247,6 +358,7 @@ class ArcLengthInverse {
   std::array<Scalar, max_terms> coef_{};  // monomial coefficients in x = s scale - 1 [-]
   Scalar scale_ = 0;                      // 2 / length [1/mm]
   int terms_ = 0;                         // terms used; 0 = no fit
+  bool symmetric_ = false;                // fitted as an odd polynomial about u = 1/2
 };
 
 }  // namespace steadyfeed
