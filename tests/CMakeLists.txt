@@ -17,7 +17,7 @@ steadyfeed_add_test(test_segments SOURCES test_bezier.cpp test_rational_bezier.c
                                           test_arc_length.cpp test_arc_length_inverse.cpp)
 steadyfeed_add_test(test_gcode SOURCES test_gcode.cpp test_gcode_corpus.cpp)
 steadyfeed_add_test(test_config SOURCES test_config.cpp)
-steadyfeed_add_test(test_path SOURCES test_path_builder.cpp)
+steadyfeed_add_test(test_path SOURCES test_path_builder.cpp test_huge_pages.cpp)
 steadyfeed_add_test(test_stepper SOURCES test_stepper.cpp)
 steadyfeed_add_test(test_degenerate SOURCES test_degenerate.cpp)
 steadyfeed_add_test(test_program SOURCES test_program.cpp)

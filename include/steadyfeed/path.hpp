@@ -12,6 +12,7 @@
 #include "steadyfeed/arc_length.hpp"
 #include "steadyfeed/arc_length_inverse.hpp"
 #include "steadyfeed/arc_length_table.hpp"
+#include "steadyfeed/huge_pages.hpp"
 #include "steadyfeed/segment.hpp"
 
 namespace steadyfeed {
@@ -110,9 +111,9 @@ class BasicPath {
   // Segment i.
   const Segment<Scalar>& segment(std::size_t i) const noexcept { return segments_[i]; }
   // All segments in order.
-  const std::vector<Segment<Scalar>>& segments() const noexcept { return segments_; }
+  const PathArray<Segment<Scalar>>& segments() const noexcept { return segments_; }
   // Corner diagnostics of the vertices inside this run (and the stop that ends it, if any).
-  const std::vector<CornerReport>& corners() const noexcept { return corners_; }
+  const PathArray<CornerReport>& corners() const noexcept { return corners_; }
   // Total arc length [mm].
   Scalar length() const noexcept { return length_; }
   // First point [mm].
@@ -285,11 +286,12 @@ class BasicPath {
     seg.inverse = static_cast<std::int32_t>(inverses_.size() - 1);
   }
 
-  std::vector<Segment<Scalar>> segments_;
-  std::vector<ArcLengthTable<Scalar, table_panels>> tables_;  // rational blends
-  std::vector<QuadraticArcLength<3, Scalar>> parabolas_;      // parabolic blends
-  std::vector<ArcLengthInverse<Scalar>> inverses_;            // the u(s) that were fitted
-  std::vector<CornerReport> corners_;
+  // On huge pages once large (HugePageAllocator): long runs are built with far fewer faults.
+  PathArray<Segment<Scalar>> segments_;
+  PathArray<ArcLengthTable<Scalar, table_panels>> tables_;  // rational blends
+  PathArray<QuadraticArcLength<3, Scalar>> parabolas_;      // parabolic blends
+  PathArray<ArcLengthInverse<Scalar>> inverses_;            // the u(s) that were fitted
+  PathArray<CornerReport> corners_;
   Scalar length_ = 0;
 };
 

@@ -155,6 +155,8 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
   // Distinct points, remembering where each came from.
   std::vector<Eigen::Vector3d> pts;
   std::vector<std::size_t> origin;
+  pts.reserve(points.size());
+  origin.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite())
       throw Error(ErrorKind::input, "point " + std::to_string(i) + " has a non-finite coordinate");
