@@ -77,10 +77,17 @@ class ArcLengthInverse {
     for (int j = 0; j < speeds; ++j) speed[j] = 2 * (a_vec + (x[j] + 1) / 2 * b_vec).norm();
     const Work speed_poly =
         symmetric ? interpolate_half(speed, terms, Parity::even) : interpolate(speed, terms);
+    // 1 / (2 (k + 1)), so that the integration below multiplies instead of dividing.
+    static constexpr auto half_reciprocals = [] {
+      std::array<double, max_terms> r{};
+      for (int k = 0; k < max_terms; ++k) r[static_cast<std::size_t>(k)] = 1.0 / (2.0 * (k + 1));
+      return r;
+    }();
     for (int k = 0; k < terms; ++k) {
       // (1/2) integral from -1 to t of t^k = (t^(k+1) - (-1)^(k+1)) / (2 (k + 1)).
-      s_poly[k + 1] = speed_poly[k] / (2.0 * (k + 1));
-      s_poly[0] -= speed_poly[k] / (2.0 * (k + 1)) * ((k % 2 == 0) ? -1.0 : 1.0);
+      const double term = speed_poly[k] * half_reciprocals[static_cast<std::size_t>(k)];
+      s_poly[k + 1] = term;
+      s_poly[0] -= (k % 2 == 0) ? -term : term;
     }
 
     // u at the Chebyshev points x_j of s = (x + 1) length / 2: Newton on the s polynomial from
