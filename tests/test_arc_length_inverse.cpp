@@ -144,19 +144,98 @@ TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
   }
 }
 
-// The checks reject a fit that misses: a length 1e-9 relative longer than the curve's arc(1)
-// moves u at the far end off 1 (the end check), and an arc that reads 1e-9 mm long everywhere
-// but at 0 disagrees inside (the middle check).
+// A corner at the origin, as the path fits its blends (relative to the vertex), turning by
+// `deg` degrees from leg `in` to leg `out` [mm] in the plane of random directions.
+QuadraticBezier<3> local_corner(RandomCorners& corners, double deg, double in, double out) {
+  const Vector3d d0 = corners.direction();
+  Vector3d n = corners.direction();
+  n = (n - n.dot(d0) * d0).normalized();
+  return corner(Vector3d::Zero(), d0, n, deg * M_PI / 180, in, out);
+}
+
+// The largest |s(u(s)) - s| of `inverse` on `c` at 25 arc lengths, both ends included, against
+// the long-double quadrature [mm].
+double worst_error(const QuadraticBezier<3>& c, const ArcLengthInverse<double>& inverse) {
+  const auto ref = ref_polygon(c);
+  const long double length = steadyfeed::test::bezier_length(ref, 1.0L);
+  double worst = 0;
+  for (int k = 0; k <= 24; ++k) {
+    const double s = static_cast<double>(length) * k / 24;
+    const long double back = steadyfeed::test::bezier_length(ref, inverse(s));
+    worst = std::max(worst, std::fabs(static_cast<double>(back - s)));
+  }
+  return worst;
+}
+
+// The checks reject a fit that misses, odd or general: a length 1e-9 relative longer than the
+// curve's arc(1) moves u at the far end off 1 (the end check), and an arc that reads 1e-9 mm
+// long everywhere but at 0 disagrees inside (the middle check).
 TEST(ArcLengthInverse, AFitThatMissesIsRejected) {
   RandomCorners corners;
   for (const bool equal : {true, false}) {
-    const QuadraticBezier<3> c = corners.next(6.0, 0.5, 0.6, equal);
+    const QuadraticBezier<3> c = local_corner(corners, 6.0, 0.5, equal ? 0.5 : 0.6);
     const QuadraticArcLength<3> arc(c);
     const auto exact = [&](double u) { return arc(u); };
-    ASSERT_TRUE(ArcLengthInverse<double>::fit(c, arc(1.0), exact).valid()) << equal;
+    const ArcLengthInverse<double> good = ArcLengthInverse<double>::fit(c, arc(1.0), exact);
+    ASSERT_TRUE(good.valid()) << equal;
+    ASSERT_EQ(good.symmetric(), equal);
     EXPECT_FALSE(ArcLengthInverse<double>::fit(c, arc(1.0) * (1 + 1e-9), exact).valid()) << equal;
     const auto offset = [&](double u) { return arc(u) + (u > 0 ? 1e-9 : 0.0); };
     EXPECT_FALSE(ArcLengthInverse<double>::fit(c, arc(1.0), offset).valid()) << equal;
+  }
+}
+
+// The odd fit is taken exactly when the squared legs agree to 8 eps, and is right to the
+// fit's own tolerance, 32 eps, on both sides of that line: legs 0.5 and 0.5 (1 + k eps / 2),
+// k = 0 to 12, whose squares differ by about k eps relative, at three angles.
+TEST(ArcLengthInverse, TheOddFitFollowsItsThresholdAndMeetsTheTolerance) {
+  RandomCorners corners;
+  const double eps = std::numeric_limits<double>::epsilon();
+  int odd = 0, general = 0;
+  for (const double deg : {0.5, 7.0, 19.0})
+    for (int k = 0; k <= 12; ++k) {
+      const QuadraticBezier<3> c = local_corner(corners, deg, 0.5, 0.5 * (1 + k * eps / 2));
+      const double in2 = (c.control_point(1) - c.control_point(0)).squaredNorm();
+      const double out2 = (c.control_point(2) - c.control_point(1)).squaredNorm();
+      const ArcLengthInverse<double> inverse = fit(c);
+      ASSERT_TRUE(inverse.valid()) << deg << " degrees, k = " << k;
+      EXPECT_EQ(inverse.symmetric(), std::fabs(in2 - out2) <= 8 * eps * in2)
+          << deg << " degrees, k = " << k;
+      ++(inverse.symmetric() ? odd : general);
+      const double length = QuadraticArcLength<3>(c)(1.0);
+      EXPECT_LE(worst_error(c, inverse), 32 * eps * std::max(length, 1.0))
+          << deg << " degrees, k = " << k << (inverse.symmetric() ? ", odd" : ", general");
+    }
+  EXPECT_GE(odd, 6);  // both sides of the line were seen
+  EXPECT_GE(general, 6);
+}
+
+// Odd fits of the smallest and of float kinds: a straight "blend" (constant speed, 3 terms),
+// and a float corner whose legs are exactly equal in float (the 99-20-101 triangle scaled by
+// 2^-7), to float's tolerance.
+TEST(ArcLengthInverse, OddFitsOfAStraightAndOfAFloatCorner) {
+  const QuadraticBezier<3> straight(Vector3d(-0.5, 0, 0), Vector3d::Zero(), Vector3d(0.5, 0, 0));
+  const ArcLengthInverse<double> line = fit(straight);
+  ASSERT_TRUE(line.valid());
+  EXPECT_TRUE(line.symmetric());
+  EXPECT_EQ(line.terms(), 3);
+  EXPECT_LE(worst_error(straight, line), 4 * std::numeric_limits<double>::epsilon());
+
+  using Vector3f = Eigen::Vector3f;
+  const float scale = 1.0f / 128;
+  const QuadraticBezier<3, float> cf(Vector3f(-101 * scale, 0, 0), Vector3f::Zero(),
+                                     Vector3f(99 * scale, 20 * scale, 0));
+  const QuadraticArcLength<3, float> arc(cf);
+  const auto inverse = ArcLengthInverse<float>::fit(cf, arc(1.0f), [&](float u) { return arc(u); });
+  ASSERT_TRUE(inverse.valid());
+  EXPECT_TRUE(inverse.symmetric());
+  const auto ref = ref_polygon(QuadraticBezier<3>(cf.control_points().cast<double>()));
+  const double length = static_cast<double>(steadyfeed::test::bezier_length(ref, 1.0L));
+  for (const double f : {0.0, 0.1, 0.35, 0.5, 0.8, 1.0}) {
+    const float u = inverse(static_cast<float>(f * length));
+    EXPECT_NEAR(static_cast<double>(steadyfeed::test::bezier_length(ref, u)), f * length,
+                32 * std::numeric_limits<float>::epsilon() * std::max(length, 1.0))
+        << f;
   }
 }
 

@@ -1,8 +1,9 @@
 // HugePageAllocator: large arrays on aligned, advised 2 MiB pages, small ones as before, and a
-// long path's segments on huge pages as Linux reports them in /proc/self/smaps.
+// long path's segments advised as Linux reports it in /proc/self/smaps.
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -29,9 +30,10 @@ bool huge_pages_available() {
   return mode.find("[always]") != std::string::npos || mode.find("[madvise]") != std::string::npos;
 }
 
-// Huge-page kilobytes Linux reports for the mapping that holds `p` [KiB].
-long huge_kilobytes_at(const void* p) {
+// The smaps lines Linux reports for the mapping that holds `p`, empty if none does.
+std::vector<std::string> mapping_at(const void* p) {
   std::ifstream smaps("/proc/self/smaps");
+  std::vector<std::string> lines;
   std::string line;
   bool inside = false;
   while (std::getline(smaps, line)) {
@@ -39,13 +41,20 @@ long huge_kilobytes_at(const void* p) {
     char dash = 0;
     std::istringstream head(line);
     if (head >> std::hex >> lo >> dash >> hi && dash == '-') {
+      if (inside) break;
       inside = lo <= address(p) && address(p) < hi;
       continue;
     }
-    if (inside && line.rfind("AnonHugePages:", 0) == 0)
-      return std::stol(line.substr(std::string("AnonHugePages:").size()));
+    if (inside) lines.push_back(line);
   }
-  return -1;
+  return lines;
+}
+
+// Whether the mapping's VmFlags carry "hg", the mark madvise(MADV_HUGEPAGE) leaves.
+bool advised_huge(const std::vector<std::string>& mapping) {
+  for (const std::string& line : mapping)
+    if (line.rfind("VmFlags:", 0) == 0) return (line + " ").find(" hg ") != std::string::npos;
+  return false;
 }
 
 TEST(HugePageAllocator, LargeArraysStartOnAHugePageAndSmallOnesAsBefore) {
@@ -62,7 +71,9 @@ TEST(HugePageAllocator, LargeArraysStartOnAHugePageAndSmallOnesAsBefore) {
   EXPECT_EQ(address(small.data()) % huge_page_size, 0u);
 }
 
-TEST(HugePageAllocator, ALongPathIsOnHugePages) {
+// The advice itself is checked, in VmFlags: whether the kernel then finds free 2 MiB pages
+// depends on the machine's memory, so AnonHugePages is only reported.
+TEST(HugePageAllocator, ALongPathIsAdvisedHugePages) {
   if (!huge_pages_available()) GTEST_SKIP() << "transparent huge pages are disabled";
   std::vector<Eigen::Vector3d> zigzag;
   for (int k = 0; k < 60000; ++k) zigzag.emplace_back(1.0 * k, (k % 2) * 0.7, 0.0);
@@ -71,8 +82,14 @@ TEST(HugePageAllocator, ALongPathIsOnHugePages) {
   const steadyfeed::PathSet set = steadyfeed::build_paths(zigzag, settings);
   const auto& segments = set.runs.at(0).segments();
   ASSERT_GE(segments.size() * sizeof(segments[0]), 4 * huge_page_size);
-  // All but possibly the last, partly written page: 2 MiB each.
-  EXPECT_GE(huge_kilobytes_at(segments.data()), 2 * 2048);
+  const std::vector<std::string> mapping = mapping_at(segments.data());
+  ASSERT_FALSE(mapping.empty());
+  EXPECT_TRUE(advised_huge(mapping));
+  for (const std::string& line : mapping)
+    if (line.rfind("AnonHugePages:", 0) == 0) std::printf("segments' mapping: %s\n", line.c_str());
+  // A small array is left alone.
+  const PathArray<double> small(1000, 1.0);
+  EXPECT_FALSE(advised_huge(mapping_at(small.data())));
 }
 
 }  // namespace

@@ -42,8 +42,8 @@ class ArcLengthInverse {
   // = arc(1) [mm], with `arc(u)` its arc length from 0 to u [mm]. The nodes come from the speed
   // alone (a square root each): the speed's interpolant is integrated into a polynomial s(u),
   // which is inverted at the nodes by Newton; the result is checked at both ends and inside.
-  // A blend with equal legs (every one the path builder makes) has a speed even about u = 1/2,
-  // so only half its nodes are solved and u - 1/2 is fitted as an odd polynomial.
+  // A blend with equal legs (every one the path builder makes in double) has a speed even about
+  // u = 1/2, so only half its nodes are solved and u - 1/2 is fitted as an odd polynomial.
   // Planning time, 10 terms (callgrind): about 2 200 instructions with equal legs, 3 400 without.
   template <typename Arc>
   static ArcLengthInverse fit(const QuadraticBezier<3, Scalar>& curve, Scalar length,
@@ -61,8 +61,10 @@ class ArcLengthInverse {
             .template cast<double>();
     const Eigen::Vector3d out_vec =
         (curve.control_point(2) - curve.control_point(1)).template cast<double>();
-    // Legs equal to a few roundings of a unit vector: then the speed at u and 1 - u differs by
-    // under 4 eps relative, a few eps of the arc length, well inside the tolerance checked below.
+    // Legs equal to a few roundings of a unit vector: then the speed at u and 1 - u differs by at
+    // most 4 eps relative (at u = 0), a few eps of the arc length, a tenth of the tolerance. The
+    // checks below cannot tell an odd fit of unequal legs from a good one (legs 135 eps apart
+    // passed them with errors of 46 eps), so this threshold must stay this tight.
     const double in2 = a_vec.squaredNorm(), out2 = out_vec.squaredNorm();
     const bool symmetric =
         std::fabs(in2 - out2) <= 8 * std::numeric_limits<double>::epsilon() * in2;
@@ -117,7 +119,8 @@ class ArcLengthInverse {
     const Scalar tolerance = Scalar(tolerance_eps) * std::numeric_limits<Scalar>::epsilon() *
                              std::max(length, Scalar(1));
     // At an end, arc(u) - arc(end) = speed(end) (u - end) + R with |R| <= |B| (u - end)^2, since
-    // the speed 2 |A + u B| changes by at most 2 |B| per unit of u: exact without a quadrature.
+    // the speed 2 |A + u B| changes by at most 2 |B| per unit of u: a strict bound on the error,
+    // without a quadrature (length must be arc(1) for the far end).
     const double bend = b_vec.norm();
     const double miss[2] = {static_cast<double>(out.evaluate(Scalar(-1))),
                             static_cast<double>(out.evaluate(Scalar(1))) - 1.0};

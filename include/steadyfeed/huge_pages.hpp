@@ -1,5 +1,5 @@
 #pragma once
-// Large planning-time arrays on 2 MiB pages. A path of 100 000 vertices writes about 60 MB of
+// Large planning-time arrays on 2 MiB pages. A path of 100 000 vertices writes about 67 MB of
 // fresh memory, and with 4 KiB pages a third of its building time went to page faults (16 000
 // per build); on whole huge pages, aligned so that no array starts or ends on small ones, a few
 // hundred. A hint to Linux: where transparent huge pages are disabled, or off Linux, the memory
@@ -43,9 +43,9 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) noexcept {
 
 namespace steadyfeed {
 
-// A std::allocator that puts arrays of huge_page_threshold bytes or more on whole, advised
-// 2 MiB pages (at most one partly used page more per array) and smaller ones where
-// std::allocator does. Stateless; planning time only, never on the tick path.
+// A std::allocator that, on Linux, puts arrays of huge_page_threshold bytes or more on whole,
+// advised 2 MiB pages (at most one partly used page more per array) and smaller ones where
+// std::allocator does; elsewhere it is std::allocator. Stateless; planning time only.
 template <typename T>
 struct HugePageAllocator {
   using value_type = T;
@@ -56,6 +56,7 @@ struct HugePageAllocator {
 
   // Room for n objects; throws std::bad_alloc when there is none (see out_of_memory()).
   T* allocate(std::size_t n) {
+#if defined(__linux__)
     if (!large(n)) return std::allocator<T>().allocate(n);
     static_assert(alignof(T) <= detail::huge_page_size, "huge pages align any object");
     const std::size_t bytes =
@@ -66,6 +67,9 @@ struct HugePageAllocator {
     if (p == nullptr) out_of_memory();
     detail::advise_huge_pages(p, bytes);
     return static_cast<T*>(p);
+#else
+    return std::allocator<T>().allocate(n);  // no aligned_alloc on every system, no advice
+#endif
   }
   // Returns what allocate(n) gave.
   void deallocate(T* p, std::size_t n) noexcept {
@@ -86,8 +90,13 @@ struct HugePageAllocator {
 #endif
   }
   static bool large(std::size_t n) noexcept {
+#if defined(__linux__)
     if (n > std::numeric_limits<std::size_t>::max() / sizeof(T) / 2) return false;  // bad_alloc
     return n * sizeof(T) >= detail::huge_page_threshold;
+#else
+    (void)n;
+    return false;  // every array is ordinary off Linux
+#endif
   }
 };
 

@@ -103,10 +103,12 @@ inline double blend_weight(const BlendSettings& b, double theta) {
 // Largest curvature of a blend: closed forms for parabola and arc, dense sampling otherwise.
 inline double blend_peak_curvature(const Segment<double>& seg, double delta, double theta,
                                    BlendShape shape) {
-  // tan(theta / 2) / cos(theta / 2) as sin / cos^2: one sincos call instead of tan and cos.
-  const double sin_half = std::sin(theta / 2), cos_half = std::cos(theta / 2);
-  if (shape == BlendShape::parabola) return sin_half / (delta * cos_half * cos_half);
-  if (shape == BlendShape::circular) return sin_half / (cos_half * delta);
+  if (shape != BlendShape::rational) {
+    // tan(theta / 2) / cos(theta / 2) as sin / cos^2: one sincos call instead of tan and cos.
+    const double sin_half = std::sin(theta / 2), cos_half = std::cos(theta / 2);
+    return shape == BlendShape::parabola ? sin_half / (delta * cos_half * cos_half)
+                                         : sin_half / (cos_half * delta);
+  }
   double peak = 0;
   constexpr int samples = 512;
   for (int k = 0; k <= samples; ++k) {
