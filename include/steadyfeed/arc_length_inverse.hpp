@@ -233,7 +233,7 @@ class ArcLengthInverse {
       const Nodes step = (value - target) / slope;
       t -= step;
       // Quadratic convergence: after a step this small the error is far below rounding.
-      if (step.abs().maxCoeff() <= 3e-8) {
+      if (step.abs().maxCoeff() <= 1e-9) {
         for (int j = 0; j < count; ++j) t_out[j] = t[j];
         return true;
       }
