@@ -6,7 +6,6 @@
 // is ordinary.
 
 #include <cstddef>
-#include <cstdint>
 #include <cstdlib>
 #include <limits>
 #include <memory>
@@ -19,25 +18,10 @@
 
 namespace steadyfeed::detail {
 
-// Smallest array that gets the advice [bytes]; smaller ones take a few hundred faults at most.
+// Smallest array put on huge pages [bytes]; smaller ones take a few hundred faults at most.
 inline constexpr std::size_t huge_page_threshold = std::size_t{4} << 20;
-// The page size the advice asks for [bytes] (x86-64 and arm64 with 4 KiB base pages).
+// The huge page size, and the alignment of those arrays [bytes] (x86-64, arm64 with 4 KiB pages).
 inline constexpr std::size_t huge_page_size = std::size_t{2} << 20;
-
-// Advises huge pages for the whole 2 MiB pages inside [data, data + bytes), to be called before
-// the array is written. Planning time; a failed madvise changes nothing and is ignored.
-inline void advise_huge_pages(const void* data, std::size_t bytes) noexcept {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  if (bytes < huge_page_threshold) return;
-  const auto begin = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t first = (begin + huge_page_size - 1) & ~(huge_page_size - 1);
-  const std::uintptr_t last = (begin + bytes) & ~(huge_page_size - 1);
-  if (last > first) (void)::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
-#else
-  (void)data;
-  (void)bytes;
-#endif
-}
 
 }  // namespace steadyfeed::detail
 
@@ -65,7 +49,11 @@ struct HugePageAllocator {
                   ? std::aligned_alloc(detail::huge_page_size, bytes)
                   : nullptr;
     if (p == nullptr) out_of_memory();
-    detail::advise_huge_pages(p, bytes);
+#if defined(MADV_HUGEPAGE)
+    // Before the array is written, so that its faults take whole 2 MiB pages. A hint: a refusal
+    // changes nothing.
+    (void)::madvise(p, bytes, MADV_HUGEPAGE);
+#endif
     return static_cast<T*>(p);
 #else
     return std::allocator<T>().allocate(n);  // no aligned_alloc on every system, no advice
