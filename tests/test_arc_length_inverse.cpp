@@ -53,15 +53,27 @@ struct RandomCorners {
   }
   // A corner of the given turning angle with legs from `shortest` to `longest` [mm], equal
   // legs (as the path builder makes them) when `symmetric`.
-  QuadraticBezier<3> next(double angle_deg, double shortest, double longest,
-                          bool symmetric = false) {
+  // A random plane: unit d0 and unit n orthogonal to it.
+  std::pair<Vector3d, Vector3d> plane() {
     const Vector3d d0 = direction();
     Vector3d n = direction();
     n = (n - n.dot(d0) * d0).normalized();
+    return {d0, n};
+  }
+  QuadraticBezier<3> next(double angle_deg, double shortest, double longest,
+                          bool symmetric = false) {
+    const auto [d0, n] = plane();
     std::uniform_real_distribution<double> leg(shortest, longest);
     const Vector3d vertex = 100 * Vector3d(unit(rng), unit(rng), unit(rng));
     const double in = leg(rng), out = symmetric ? in : leg(rng);
     return corner(vertex, d0, n, angle_deg * M_PI / 180, in, out);
+  }
+  // A corner at the origin, as the path fits its blends (relative to the vertex): far from the
+  // origin the rounding of the coordinates would make equal legs unequal by more than the odd
+  // fit accepts. Turns by `angle_deg` from leg `in` to leg `out` [mm].
+  QuadraticBezier<3> local(double angle_deg, double in, double out) {
+    const auto [d0, n] = plane();
+    return corner(Vector3d::Zero(), d0, n, angle_deg * M_PI / 180, in, out);
   }
 };
 
@@ -116,13 +128,7 @@ TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
     RandomCorners corners;
     std::array<int, ArcLengthInverse<double>::max_terms + 1> seen{};
     for (double deg = 0.001; deg <= 24.0; deg *= 1.08) {
-      // Relative to the vertex, as the path fits its blends: far from the origin the rounding
-      // of the coordinates would make equal legs unequal by more than the odd fit accepts.
-      const Vector3d d0 = corners.direction();
-      Vector3d n = corners.direction();
-      n = (n - n.dot(d0) * d0).normalized();
-      const QuadraticBezier<3> curve =
-          corner(Vector3d::Zero(), d0, n, deg * M_PI / 180, 0.5, out_leg);
+      const QuadraticBezier<3> curve = corners.local(deg, 0.5, out_leg);
       const ArcLengthInverse<double> inverse = fit(curve);
       ASSERT_TRUE(inverse.valid()) << deg << " degrees, out leg " << out_leg;
       EXPECT_EQ(inverse.symmetric(), equal) << deg << " degrees";
@@ -142,15 +148,6 @@ TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
       EXPECT_GT(seen[static_cast<std::size_t>(terms)], 0)
           << terms << " terms never needed, out leg " << out_leg;
   }
-}
-
-// A corner at the origin, as the path fits its blends (relative to the vertex), turning by
-// `deg` degrees from leg `in` to leg `out` [mm] in the plane of random directions.
-QuadraticBezier<3> local_corner(RandomCorners& corners, double deg, double in, double out) {
-  const Vector3d d0 = corners.direction();
-  Vector3d n = corners.direction();
-  n = (n - n.dot(d0) * d0).normalized();
-  return corner(Vector3d::Zero(), d0, n, deg * M_PI / 180, in, out);
 }
 
 // The largest |s(u(s)) - s| of `inverse` on `c` at 25 arc lengths, both ends included, against
@@ -173,7 +170,7 @@ double worst_error(const QuadraticBezier<3>& c, const ArcLengthInverse<double>& 
 TEST(ArcLengthInverse, AFitThatMissesIsRejected) {
   RandomCorners corners;
   for (const bool equal : {true, false}) {
-    const QuadraticBezier<3> c = local_corner(corners, 6.0, 0.5, equal ? 0.5 : 0.6);
+    const QuadraticBezier<3> c = corners.local(6.0, 0.5, equal ? 0.5 : 0.6);
     const QuadraticArcLength<3> arc(c);
     const auto exact = [&](double u) { return arc(u); };
     const ArcLengthInverse<double> good = ArcLengthInverse<double>::fit(c, arc(1.0), exact);
@@ -194,7 +191,7 @@ TEST(ArcLengthInverse, TheOddFitFollowsItsThresholdAndMeetsTheTolerance) {
   int odd = 0, general = 0;
   for (const double deg : {0.5, 7.0, 19.0})
     for (int k = 0; k <= 12; ++k) {
-      const QuadraticBezier<3> c = local_corner(corners, deg, 0.5, 0.5 * (1 + k * eps / 2));
+      const QuadraticBezier<3> c = corners.local(deg, 0.5, 0.5 * (1 + k * eps / 2));
       const double in2 = (c.control_point(1) - c.control_point(0)).squaredNorm();
       const double out2 = (c.control_point(2) - c.control_point(1)).squaredNorm();
       const ArcLengthInverse<double> inverse = fit(c);
