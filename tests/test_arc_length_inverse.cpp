@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <utility>
@@ -148,6 +149,42 @@ TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
       EXPECT_GT(seen[static_cast<std::size_t>(terms)], 0)
           << terms << " terms never needed, out leg " << out_leg;
   }
+}
+
+// with_rate() gives the same u as operator() and du/ds = 1 / |b'(u)|, the speed computed in
+// long double from the control points, for every term count, odd and general fits: the
+// stepper takes the tangent as b' du/ds, so this is how far from unit it may be. The fit checks
+// it at the ends only; the bound, rate_tolerance = 4e-12, must hold inside too (a velocity error
+// below 1e-9 mm/s at 200 mm/s).
+TEST(ArcLengthInverse, TheRateIsTheReciprocalSpeedForEveryTermCount) {
+  double worst[2] = {0, 0};
+  for (const double out_leg : {0.5, 0.5000005}) {
+    const bool equal = out_leg == 0.5;
+    RandomCorners corners;
+    for (double deg = 0.001; deg <= 24.0; deg *= 1.08) {
+      const QuadraticBezier<3> curve = corners.local(deg, 0.5, out_leg);
+      const ArcLengthInverse<double> inverse = fit(curve);
+      ASSERT_TRUE(inverse.valid()) << deg;
+      const double length = QuadraticArcLength<3>(curve)(1.0);
+      for (const double f : {0.0, 0.004, 0.2, 0.5, 0.61, 0.93, 1.0}) {
+        const double s = f * length;
+        const auto r = inverse.with_rate(s);
+        EXPECT_EQ(r.u, inverse(s)) << deg << " degrees at " << f;
+        long double speed2 = 0;
+        for (int d = 0; d < 3; ++d) {
+          const long double p0 = curve.control_point(0)[d], p1 = curve.control_point(1)[d],
+                            p2 = curve.control_point(2)[d], u = r.u;
+          const long double first = 2 * ((1 - u) * (p1 - p0) + u * (p2 - p1));
+          speed2 += first * first;
+        }
+        const double error = static_cast<double>(std::fabs(r.du_ds * std::sqrt(speed2) - 1.0L));
+        worst[equal ? 0 : 1] = std::max(worst[equal ? 0 : 1], error);
+        EXPECT_LE(error, ArcLengthInverse<double>::rate_tolerance)
+            << deg << " degrees, out leg " << out_leg << " at " << f;
+      }
+    }
+  }
+  std::printf("worst |du/ds |b'| - 1|: odd %.3g, general %.3g\n", worst[0], worst[1]);
 }
 
 // The largest |s(u(s)) - s| of `inverse` on `c` at 25 arc lengths, both ends included, against

@@ -185,6 +185,45 @@ TEST(Stepper, OutputsMatchFiniteDifferencesOfPositions) {
   EXPECT_GT(checked, 7000u);
 }
 
+// On a fitted blend the exact stepper takes 1/|b'| from the fit's du/ds instead of a square
+// root: velocity and acceleration must still be v t and a t + v^2 k, the unit tangent t and
+// the curvature vector k computed here in long double from the control points at the
+// setpoint's u. Paths of flat blends only: the 72-gon at 20 and 80 mm/s, and the spiral
+// (all blends, no lines). Ramps included, so the tangential part is checked too.
+TEST(Stepper, FittedBlendsKeepTheirVelocityAndAccelerationExact) {
+  struct Case {
+    Path path;
+    double speed;
+  };
+  const Case cases[] = {{fx::parabola_path(fx::polygon_circle(72, 20.0), 0.45), 20.0},
+                        {fx::parabola_path(fx::polygon_circle(72, 20.0), 0.45), 80.0},
+                        {fx::parabola_path(fx::spiral(2000, 0.1), 0.45), 20.0}};
+  for (const Case& c : cases) {
+    const MotionSettings m{c.speed, 500.0, 1e-3};
+    std::size_t checked = 0;
+    for (const Setpoint& sp : fx::run_all(c.path, m, StepperMode::exact)) {
+      if (!c.path.has_inverse(sp.segment)) continue;
+      const Segment<double>& seg = c.path.segment(sp.segment);
+      using V = Eigen::Matrix<long double, 3, 1>;
+      const V p0 = seg.p0.cast<long double>(), p1 = seg.p1.cast<long double>(),
+              p2 = seg.p2.cast<long double>();
+      const long double u = sp.u;
+      const V first = 2 * ((1 - u) * (p1 - p0) + u * (p2 - p1));
+      const V second = 2 * (p2 - 2 * p1 + p0);
+      const V t = first / first.norm();
+      const V k = (second - second.dot(t) * t) / first.squaredNorm();
+      const long double v = sp.speed, a = sp.tangential_acceleration;
+      const V velocity = v * t, acceleration = a * t + v * v * k;
+      ASSERT_LE((sp.velocity.cast<long double>() - velocity).norm(), 1e-11L * (1 + v)) << sp.tick;
+      ASSERT_LE((sp.acceleration.cast<long double>() - acceleration).norm(),
+                1e-10L * (1 + acceleration.norm()))
+          << sp.tick;
+      ++checked;
+    }
+    EXPECT_GT(checked, 500u) << c.speed;
+  }
+}
+
 TEST(Stepper, RejectsBadSettings) {
   const Path path = fx::parabola_path(fx::four_points(), 1.0);
   for (MotionSettings m :

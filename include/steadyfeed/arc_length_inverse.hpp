@@ -32,6 +32,10 @@ class ArcLengthInverse {
   static constexpr int max_terms = 16;
   // Largest allowed |s(u(s)) - s| at the check points, in units of eps * max(length, 1 mm).
   static constexpr int tolerance_eps = 32;
+  // Largest allowed |du/ds |b'| - 1| of with_rate() at the blend's ends [-], where the
+  // derivative of the fit is least accurate (8 000 eps seen at 16 terms): 16 384 eps, so a
+  // double tangent is within 4e-12 of unit length.
+  static constexpr Scalar rate_tolerance = Scalar(16384) * std::numeric_limits<Scalar>::epsilon();
   // Newton steps a fit may take per node before it gives up.
   static constexpr int max_newton_steps = 10;
 
@@ -111,7 +115,18 @@ class ArcLengthInverse {
       for (int j = 0; j < terms; ++j) u[j] = (t[j] + 1) / 2;
       coef = interpolate(u, terms);
     }
-    for (int i = 0; i < max_terms; ++i) out.coef_[i] = static_cast<Scalar>(coef[i]);
+    out.symmetric_ = symmetric;
+    if (symmetric) {
+      // Odd powers x^(2m + 1) only, and beside them the rate's coefficients of x^(2m):
+      // du/ds = scale du/dx = scale sum (2m + 1) a_m x^(2m).
+      const double scale = static_cast<double>(out.scale_);
+      for (int m = 0; m < max_terms / 2; ++m) {
+        out.coef_[2 * m] = static_cast<Scalar>(coef[2 * m + 1]);
+        out.coef_[2 * m + 1] = static_cast<Scalar>((2 * m + 1) * coef[2 * m + 1] * scale);
+      }
+    } else {
+      for (int i = 0; i < max_terms; ++i) out.coef_[i] = static_cast<Scalar>(coef[i]);
+    }
 
     // Verified against the arc length itself. The interpolation error is close to a multiple of
     // the first omitted Chebyshev polynomial, largest at the ends x = +-1, which are checked
@@ -128,12 +143,15 @@ class ArcLengthInverse {
     for (int end = 0; end < 2; ++end) {
       const double err = std::fabs(end_speed[end] * miss[end]) + bend * miss[end] * miss[end];
       if (!(err <= static_cast<double>(tolerance))) return ArcLengthInverse{};
+      // The rate's error, like the derivative of any interpolant's, is largest at the ends.
+      const double rate = static_cast<double>(out.with_rate(end == 0 ? Scalar(0) : length).du_ds);
+      if (!(std::fabs(rate * end_speed[end] - 1) <= static_cast<double>(rate_tolerance)))
+        return ArcLengthInverse{};
     }
     const Scalar s_inside = static_cast<Scalar>(0.515) * length;
     if (!(std::fabs(arc(out.evaluate(Scalar(0.03))) - s_inside) <= tolerance))
       return ArcLengthInverse{};
     out.terms_ = terms;
-    out.symmetric_ = symmetric;
     return out;
   }
 
@@ -148,6 +166,28 @@ class ArcLengthInverse {
   Scalar operator()(Scalar s) const noexcept {
     const Scalar u = evaluate(s * scale_ - Scalar(1));
     return std::min(std::max(u, Scalar(0)), Scalar(1));
+  }
+
+  // u and its rate at one arc length.
+  struct Rate {
+    Scalar u = 0;      // parameter, clamped to [0, 1] [-]
+    Scalar du_ds = 0;  // the polynomial's derivative: 1 / |b'(u)|, see rate_tolerance [1/mm]
+  };
+  // u [-] and du/ds [1/mm] at arc length s [mm]: the rate is what makes a tick's tangent
+  // b' du/ds without a square root or a division. Same cost as operator() for an odd fit.
+  Rate with_rate(Scalar s) const noexcept {
+    const Scalar x = s * scale_ - Scalar(1);
+    Rate r;
+    if (symmetric_) {
+      const auto both = odd_and_rate(x);
+      r.u = both[0];
+      r.du_ds = both[1];
+    } else {
+      r.u = evaluate(x);
+      r.du_ds = derivative(x) * scale_;
+    }
+    r.u = std::min(std::max(r.u, Scalar(0)), Scalar(1));
+    return r;
   }
 
   // Terms a fit to rounding needs for `curve`, from the Bernstein ellipse through the nearest
@@ -352,10 +392,12 @@ class ArcLengthInverse {
     return out;
   }
 
-  // The polynomial at x in [-1, 1], by Estrin's scheme over all max_terms coefficients (unused
-  // ones are zero) so that the cost is fixed and the dependency chain short.
+  // The polynomial at x in [-1, 1], by Estrin's scheme over all its coefficients (unused ones
+  // are zero; an odd fit's eight with its rate's) so that the cost is fixed and the dependency
+  // chain short.
   Scalar evaluate(Scalar x) const noexcept {
     static_assert(max_terms == 16, "evaluate() is written out for 16 terms");
+    if (symmetric_) return odd_and_rate(x)[0];
     const Scalar x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
     const auto& c = coef_;
     const Scalar p01 = c[0] + c[1] * x, p23 = c[2] + c[3] * x, p45 = c[4] + c[5] * x,
@@ -365,10 +407,37 @@ class ArcLengthInverse {
     return (q0 + q1 * x4) + (q2 + q3 * x4) * x8;
   }
 
-  std::array<Scalar, max_terms> coef_{};  // monomial coefficients in x = s scale - 1 [-]
-  Scalar scale_ = 0;                      // 2 / length [1/mm]
-  int terms_ = 0;                         // terms used; 0 = no fit
-  bool symmetric_ = false;                // fitted as an odd polynomial about u = 1/2
+  // d/dx of the general fit's polynomial, (k + 1) c_(k+1) formed on the fly (a fit of unequal
+  // legs is rare: only blends not made by the builder in double).
+  Scalar derivative(Scalar x) const noexcept {
+    const Scalar x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
+    const auto& c = coef_;
+    const auto d = [&c](int k) { return Scalar(k + 1) * c[static_cast<std::size_t>(k + 1)]; };
+    const Scalar p01 = d(0) + d(1) * x, p23 = d(2) + d(3) * x, p45 = d(4) + d(5) * x,
+                 p67 = d(6) + d(7) * x, p89 = d(8) + d(9) * x, pab = d(10) + d(11) * x,
+                 pcd = d(12) + d(13) * x, pe = d(14);
+    const Scalar q0 = p01 + p23 * x2, q1 = p45 + p67 * x2, q2 = p89 + pab * x2, q3 = pcd + pe * x2;
+    return (q0 + q1 * x4) + (q2 + q3 * x4) * x8;
+  }
+
+  // An odd fit's u and du/ds at x: both are sums over x^(2m), m < 8, so they go side by side
+  // in the two lanes of one Estrin scheme (one vector register each step with SSE2).
+  Eigen::Array<Scalar, 2, 1> odd_and_rate(Scalar x) const noexcept {
+    using Pair = Eigen::Array<Scalar, 2, 1>;
+    const auto c = [this](int m) { return Eigen::Map<const Pair>(coef_.data() + 2 * m); };
+    const Scalar y = x * x, y2 = y * y, y4 = y2 * y2;
+    const Pair p01 = c(0) + c(1) * y, p23 = c(2) + c(3) * y, p45 = c(4) + c(5) * y,
+               p67 = c(6) + c(7) * y;
+    const Pair sums = (p01 + p23 * y2) + (p45 + p67 * y2) * y4;
+    return Pair(Scalar(0.5) + x * sums[0], sums[1]);
+  }
+
+  // General fit: monomial coefficients in x = s scale - 1 [-]. Odd fit: pairs (a_m, r_m) with
+  // u - 1/2 = x sum a_m x^(2m) [-] and du/ds = sum r_m x^(2m) [1/mm].
+  std::array<Scalar, max_terms> coef_{};
+  Scalar scale_ = 0;        // 2 / length [1/mm]
+  int terms_ = 0;           // terms used; 0 = no fit
+  bool symmetric_ = false;  // fitted as an odd polynomial about u = 1/2
 };
 
 }  // namespace steadyfeed

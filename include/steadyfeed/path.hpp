@@ -219,6 +219,10 @@ class BasicPath {
   // True when segment i answers parameter_at() from a fitted polynomial, without arc-length
   // evaluations and whatever the guess.
   bool has_inverse(std::size_t i) const noexcept { return segments_[i].inverse >= 0; }
+  // The fitted u(s) of segment i; only where has_inverse(i).
+  const ArcLengthInverse<Scalar>& inverse(std::size_t i) const noexcept {
+    return inverses_[static_cast<std::size_t>(segments_[i].inverse)];
+  }
 
   // Index of the segment containing arc length s [mm], searching forward from `from`: a few
   // segments linearly, then binary search, so at most linear_scan + 64 comparisons.
