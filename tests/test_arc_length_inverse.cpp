@@ -151,33 +151,46 @@ TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
   }
 }
 
-// with_rate() gives the same u as operator() and du/ds = 1 / |b'(u)|, the speed computed in
-// long double from the control points, for every term count, odd and general fits: the
-// stepper takes the tangent as b' du/ds, so this is how far from unit it may be. The fit checks
-// it at the ends only; the bound, rate_tolerance = 4e-12, must hold inside too (a velocity error
-// below 1e-9 mm/s at 200 mm/s).
+// 1 / |b'(u)| for `curve` at u, the speed computed in long double from the control points.
+long double reciprocal_speed(const QuadraticBezier<3>& curve, long double u) {
+  long double speed2 = 0;
+  for (int d = 0; d < 3; ++d) {
+    const long double p0 = curve.control_point(0)[d], p1 = curve.control_point(1)[d],
+                      p2 = curve.control_point(2)[d];
+    const long double first = 2 * ((1 - u) * (p1 - p0) + u * (p2 - p1));
+    speed2 += first * first;
+  }
+  return 1 / std::sqrt(speed2);
+}
+
+// with_rate() gives u to the fit's tolerance (long-double quadrature) and du/ds = 1 / |b'(u)|
+// (long-double speed) for every term count, odd and general fits, the straight 3-term one
+// included: the stepper takes the tangent as b' du/ds, so this is how far from unit it may be.
+// The fit checks the rate at the ends only; the bound, rate_tolerance = 4e-12, must hold inside
+// too (a velocity error below 1e-9 mm/s at 200 mm/s). Every one of these fits has its rate.
 TEST(ArcLengthInverse, TheRateIsTheReciprocalSpeedForEveryTermCount) {
   double worst[2] = {0, 0};
+  const QuadraticBezier<3> straight(Vector3d(-0.5, 0, 0), Vector3d::Zero(), Vector3d(0.5, 0, 0));
   for (const double out_leg : {0.5, 0.5000005}) {
     const bool equal = out_leg == 0.5;
     RandomCorners corners;
     for (double deg = 0.001; deg <= 24.0; deg *= 1.08) {
-      const QuadraticBezier<3> curve = corners.local(deg, 0.5, out_leg);
+      const QuadraticBezier<3> curve = deg < 0.0015 ? straight : corners.local(deg, 0.5, out_leg);
       const ArcLengthInverse<double> inverse = fit(curve);
       ASSERT_TRUE(inverse.valid()) << deg;
-      const double length = QuadraticArcLength<3>(curve)(1.0);
+      EXPECT_TRUE(inverse.has_rate()) << deg << " degrees, out leg " << out_leg;
+      const auto ref = ref_polygon(curve);
+      const long double length = steadyfeed::test::bezier_length(ref, 1.0L);
+      const double tolerance =
+          64 * std::numeric_limits<double>::epsilon() * std::max(static_cast<double>(length), 1.0);
       for (const double f : {0.0, 0.004, 0.2, 0.5, 0.61, 0.93, 1.0}) {
-        const double s = f * length;
+        const double s = f * static_cast<double>(length);
         const auto r = inverse.with_rate(s);
-        EXPECT_EQ(r.u, inverse(s)) << deg << " degrees at " << f;
-        long double speed2 = 0;
-        for (int d = 0; d < 3; ++d) {
-          const long double p0 = curve.control_point(0)[d], p1 = curve.control_point(1)[d],
-                            p2 = curve.control_point(2)[d], u = r.u;
-          const long double first = 2 * ((1 - u) * (p1 - p0) + u * (p2 - p1));
-          speed2 += first * first;
-        }
-        const double error = static_cast<double>(std::fabs(r.du_ds * std::sqrt(speed2) - 1.0L));
+        EXPECT_LE(std::fabs(static_cast<double>(steadyfeed::test::bezier_length(ref, r.u) - s)),
+                  tolerance)
+            << deg << " degrees at " << f;
+        const double error =
+            static_cast<double>(std::fabs(r.du_ds / reciprocal_speed(curve, r.u) - 1.0L));
         worst[equal ? 0 : 1] = std::max(worst[equal ? 0 : 1], error);
         EXPECT_LE(error, ArcLengthInverse<double>::rate_tolerance)
             << deg << " degrees, out leg " << out_leg << " at " << f;
@@ -199,6 +212,38 @@ double worst_error(const QuadraticBezier<3>& c, const ArcLengthInverse<double>& 
     worst = std::max(worst, std::fabs(static_cast<double>(back - s)));
   }
   return worst;
+}
+
+// A fit whose u meets the tolerance but whose rate misses 4e-12 at an end keeps serving u and
+// has no rate: small blends with legs 1 : 1.4, at 15 terms (their u is held to an absolute
+// tolerance, so relative to their size it is looser, and the derivative looser still). Their
+// rate is measured here to miss at an end, so the check is not merely strict.
+TEST(ArcLengthInverse, AFitWhoseRateMissesKeepsItsU) {
+  int without_rate = 0;
+  for (const double deg : {5.0, 9.0})
+    for (const double in : {0.02, 0.03, 0.05}) {
+      const double a = deg * M_PI / 180;
+      const QuadraticBezier<3> curve(Vector3d(-in, 0, 0), Vector3d::Zero(),
+                                     Vector3d(1.4 * in * std::cos(a), 1.4 * in * std::sin(a), 0));
+      const ArcLengthInverse<double> inverse = fit(curve);
+      ASSERT_TRUE(inverse.valid()) << deg << " degrees, leg " << in;
+      EXPECT_FALSE(inverse.symmetric());
+      if (inverse.has_rate()) continue;
+      ++without_rate;
+      EXPECT_LE(worst_error(curve, inverse), 64 * std::numeric_limits<double>::epsilon())
+          << deg << " degrees, leg " << in;
+      const double length = QuadraticArcLength<3>(curve)(1.0);
+      double end_error = 0;
+      for (const double s : {0.0, length}) {
+        const auto r = inverse.with_rate(s);
+        end_error =
+            std::max(end_error,
+                     static_cast<double>(std::fabs(r.du_ds / reciprocal_speed(curve, r.u) - 1.0L)));
+      }
+      EXPECT_GT(end_error, ArcLengthInverse<double>::rate_tolerance)
+          << deg << " degrees, leg " << in;
+    }
+  EXPECT_GE(without_rate, 4);
 }
 
 // The checks reject a fit that misses, odd or general: a length 1e-9 relative longer than the
@@ -263,6 +308,7 @@ TEST(ArcLengthInverse, OddFitsOfAStraightAndOfAFloatCorner) {
   const auto inverse = ArcLengthInverse<float>::fit(cf, arc(1.0f), [&](float u) { return arc(u); });
   ASSERT_TRUE(inverse.valid());
   EXPECT_TRUE(inverse.symmetric());
+  EXPECT_FALSE(inverse.has_rate());  // a float rate is far less accurate than float's 1 / sqrt
   const auto ref = ref_polygon(QuadraticBezier<3>(cf.control_points().cast<double>()));
   const double length = static_cast<double>(steadyfeed::test::bezier_length(ref, 1.0L));
   for (const double f : {0.0, 0.1, 0.35, 0.5, 0.8, 1.0}) {

@@ -187,9 +187,9 @@ TEST(Stepper, OutputsMatchFiniteDifferencesOfPositions) {
 
 // On a fitted blend the exact stepper takes 1/|b'| from the fit's du/ds instead of a square
 // root: velocity and acceleration must still be v t and a t + v^2 k, the unit tangent t and
-// the curvature vector k computed here in long double from the control points at the
-// setpoint's u. Paths of flat blends only: the 72-gon at 20 and 80 mm/s, and the spiral
-// (all blends, no lines). Ramps included, so the tangential part is checked too.
+// the curvature vector k computed here in long double from the blend's control points at the
+// setpoint's u. Paths of flat blends: the 72-gon at 20 and 80 mm/s, and the spiral (1998
+// blends between 1999 short lines). Ramps included, so the tangential part is checked too.
 TEST(Stepper, FittedBlendsKeepTheirVelocityAndAccelerationExact) {
   struct Case {
     Path path;
@@ -205,11 +205,10 @@ TEST(Stepper, FittedBlendsKeepTheirVelocityAndAccelerationExact) {
       if (!c.path.has_inverse(sp.segment)) continue;
       const Segment<double>& seg = c.path.segment(sp.segment);
       using V = Eigen::Matrix<long double, 3, 1>;
-      const V p0 = seg.p0.cast<long double>(), p1 = seg.p1.cast<long double>(),
-              p2 = seg.p2.cast<long double>();
+      // The blend as the path holds it: control points e0, 0, e2 about the vertex.
+      const V e0 = seg.e0().cast<long double>(), e2 = seg.e2().cast<long double>();
       const long double u = sp.u;
-      const V first = 2 * ((1 - u) * (p1 - p0) + u * (p2 - p1));
-      const V second = 2 * (p2 - 2 * p1 + p0);
+      const V first = 2 * (u * e2 - (1 - u) * e0), second = 2 * (e0 + e2);
       const V t = first / first.norm();
       const V k = (second - second.dot(t) * t) / first.squaredNorm();
       const long double v = sp.speed, a = sp.tangential_acceleration;
@@ -260,6 +259,44 @@ TEST(Stepper, FloatInstantiationRuns) {
   std::printf("float exact-mode ripple on the four-point path at 10 mm/s: %.3e\n", worst);
   EXPECT_LT(worst, 1e-2);
   EXPECT_LE((sp.position - Eigen::Vector3f(60, 20, 0)).norm(), 1e-5f);
+}
+
+// Float paths: their fits serve u but have no rate (ArcLengthInverse::has_rate), so velocity
+// and acceleration on a fitted float blend keep float's own accuracy, about 1e-7, against v t
+// and a t + v^2 k in long double at the setpoint's u. Taking the fit's rate instead gave 1e-4.
+TEST(Stepper, FloatFittedBlendsKeepFloatAccuracy) {
+  for (const auto& points : {fx::four_points(), fx::polygon_circle(72, 20.0)}) {
+    const BasicPath<float> path = fx::parabola_path(points, 1.0).cast<float>();
+    const MotionSettings m{20.0, 500.0, 1e-3};
+    BasicStepper<float> stepper(path, m, StepperMode::exact);
+    BasicSetpoint<float> sp;
+    std::size_t checked = 0;
+    double worst_v = 0, worst_a = 0;
+    while (!stepper.done()) {
+      stepper.step(sp);
+      if (!path.has_inverse(sp.segment)) continue;
+      const Segment<float>& seg = path.segment(sp.segment);
+      using V = Eigen::Matrix<long double, 3, 1>;
+      // The blend as the path holds it: control points e0, 0, e2 about the vertex.
+      const V e0 = seg.e0().cast<long double>(), e2 = seg.e2().cast<long double>();
+      const long double u = sp.u;
+      const V first = 2 * (u * e2 - (1 - u) * e0), second = 2 * (e0 + e2);
+      const V t = first / first.norm();
+      const V k = (second - second.dot(t) * t) / first.squaredNorm();
+      const long double v = sp.speed, a = sp.tangential_acceleration;
+      const V velocity = v * t, acceleration = a * t + v * v * k;
+      worst_v = std::max(
+          worst_v,
+          static_cast<double>((sp.velocity.cast<long double>() - velocity).norm() / (1 + v)));
+      worst_a = std::max(
+          worst_a, static_cast<double>((sp.acceleration.cast<long double>() - acceleration).norm() /
+                                       (1 + acceleration.norm())));
+      ++checked;
+    }
+    EXPECT_GT(checked, 50u) << points.size() << " points";
+    EXPECT_LE(worst_v, 1e-6) << points.size() << " points";
+    EXPECT_LE(worst_a, 1e-6) << points.size() << " points";
+  }
 }
 
 // The trapezoid written out independently of TrapezoidProfile::at, from its phase times.

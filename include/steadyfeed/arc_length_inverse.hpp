@@ -28,14 +28,15 @@ namespace steadyfeed {
 template <typename Scalar = double>
 class ArcLengthInverse {
  public:
-  // Most polynomial terms a fit may use; evaluation always costs this many.
+  // Most polynomial terms a fit may use; a general fit's evaluation always costs this many, an
+  // odd fit's half as many in two vector lanes (u and du/ds together).
   static constexpr int max_terms = 16;
   // Largest allowed |s(u(s)) - s| at the check points, in units of eps * max(length, 1 mm).
   static constexpr int tolerance_eps = 32;
-  // Largest allowed |du/ds |b'| - 1| of with_rate() at the blend's ends [-], where the
-  // derivative of the fit is least accurate (8 000 eps seen at 16 terms): 16 384 eps, so a
-  // double tangent is within 4e-12 of unit length.
-  static constexpr Scalar rate_tolerance = Scalar(16384) * std::numeric_limits<Scalar>::epsilon();
+  // Largest |du/ds |b'| - 1| of with_rate() at the blend's ends for has_rate() [-]: a tangent
+  // b' du/ds within 4e-12 of unit length. Not scaled by the scalar's eps: a float fit's rate is
+  // off by 1e-5 or more, far worse than float's own 1 / sqrt, so float fits never have one.
+  static constexpr double rate_tolerance = 4e-12;
   // Newton steps a fit may take per node before it gives up.
   static constexpr int max_newton_steps = 10;
 
@@ -140,23 +141,28 @@ class ArcLengthInverse {
     const double miss[2] = {static_cast<double>(out.evaluate(Scalar(-1))),
                             static_cast<double>(out.evaluate(Scalar(1))) - 1.0};
     const double end_speed[2] = {2 * std::sqrt(in2), 2 * std::sqrt(out2)};
+    bool rate_ok = true;
     for (int end = 0; end < 2; ++end) {
       const double err = std::fabs(end_speed[end] * miss[end]) + bend * miss[end] * miss[end];
       if (!(err <= static_cast<double>(tolerance))) return ArcLengthInverse{};
-      // The rate's error, like the derivative of any interpolant's, is largest at the ends.
+      // The rate is checked where a derivative of an interpolant has its largest truncation
+      // error, the ends; a fit whose rate misses still serves u (the tick then takes 1 / |b'|).
       const double rate = static_cast<double>(out.with_rate(end == 0 ? Scalar(0) : length).du_ds);
-      if (!(std::fabs(rate * end_speed[end] - 1) <= static_cast<double>(rate_tolerance)))
-        return ArcLengthInverse{};
+      rate_ok = rate_ok && std::fabs(rate * end_speed[end] - 1) <= rate_tolerance;
     }
     const Scalar s_inside = static_cast<Scalar>(0.515) * length;
     if (!(std::fabs(arc(out.evaluate(Scalar(0.03))) - s_inside) <= tolerance))
       return ArcLengthInverse{};
     out.terms_ = terms;
+    out.has_rate_ = rate_ok;
     return out;
   }
 
   // True when a fit was made and met the tolerance.
   bool valid() const noexcept { return terms_ > 0; }
+  // True when with_rate()'s du/ds met rate_tolerance at both ends, so that a tick may take it
+  // for 1 / |b'(u)| (never for float fits; for double, every odd fit seen and most general ones).
+  bool has_rate() const noexcept { return has_rate_; }
   // Number of polynomial terms used (0 without a fit).
   int terms() const noexcept { return terms_; }
   // True when the fit took the legs as equal and solved half its nodes.
@@ -171,7 +177,7 @@ class ArcLengthInverse {
   // u and its rate at one arc length.
   struct Rate {
     Scalar u = 0;      // parameter, clamped to [0, 1] [-]
-    Scalar du_ds = 0;  // the polynomial's derivative: 1 / |b'(u)|, see rate_tolerance [1/mm]
+    Scalar du_ds = 0;  // the polynomial's derivative: 1 / |b'(u)| where has_rate() [1/mm]
   };
   // u [-] and du/ds [1/mm] at arc length s [mm]: the rate is what makes a tick's tangent
   // b' du/ds without a square root or a division. Same cost as operator() for an odd fit.
@@ -407,8 +413,9 @@ class ArcLengthInverse {
     return (q0 + q1 * x4) + (q2 + q3 * x4) * x8;
   }
 
-  // d/dx of the general fit's polynomial, (k + 1) c_(k+1) formed on the fly (a fit of unequal
-  // legs is rare: only blends not made by the builder in double).
+  // d/dx of the general fit's polynomial, (k + 1) c_(k+1) formed on the fly: in double a
+  // general fit is rare (only blends not made by the builder), and a float fit's rate is not
+  // used by the stepper.
   Scalar derivative(Scalar x) const noexcept {
     const Scalar x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
     const auto& c = coef_;
@@ -438,6 +445,7 @@ class ArcLengthInverse {
   Scalar scale_ = 0;        // 2 / length [1/mm]
   int terms_ = 0;           // terms used; 0 = no fit
   bool symmetric_ = false;  // fitted as an odd polynomial about u = 1/2
+  bool has_rate_ = false;   // du/ds met rate_tolerance at both ends
 };
 
 }  // namespace steadyfeed

@@ -219,9 +219,11 @@ class BasicPath {
   // True when segment i answers parameter_at() from a fitted polynomial, without arc-length
   // evaluations and whatever the guess.
   bool has_inverse(std::size_t i) const noexcept { return segments_[i].inverse >= 0; }
-  // The fitted u(s) of segment i; only where has_inverse(i).
+  // The fitted u(s) of segment i, or an empty fit (valid() false) where !has_inverse(i).
   const ArcLengthInverse<Scalar>& inverse(std::size_t i) const noexcept {
-    return inverses_[static_cast<std::size_t>(segments_[i].inverse)];
+    static constexpr ArcLengthInverse<Scalar> none{};  // constant-initialised: no guard
+    const std::int32_t k = segments_[i].inverse;
+    return k >= 0 ? inverses_[static_cast<std::size_t>(k)] : none;
   }
 
   // Index of the segment containing arc length s [mm], searching forward from `from`: a few
@@ -282,6 +284,9 @@ class BasicPath {
   // would be 144 bytes per blend written for nothing.
   void fit_inverse(std::size_t i) {
     Segment<Scalar>& seg = segments_[i];
+    // The stepper evaluates a fitted blend as v^2 e0 + u^2 e2 about its vertex, which holds for
+    // every blend built as documented (Segment::blend); any other keeps the general jet.
+    if (!(seg.local.control_point(1).array() == Scalar(0)).all()) return;
     const auto& arc = parabolas_[static_cast<std::size_t>(seg.table)];
     const auto inverse = ArcLengthInverse<Scalar>::fit(seg.local_parabola(), seg.length,
                                                        [&](Scalar u) { return arc(u); });

@@ -170,12 +170,21 @@ class BasicStepper {
     const Scalar local = s - seg.start;
     if (seg.inverse >= 0) {
       // The ends exactly, as parameter_at() gives them; the rate there from the polynomial.
+      // rate_ = 0 where the fit's rate is not accurate enough (every float fit).
+      const auto& inverse = path_->inverse(i);
       const Scalar inside = std::min(std::max(local, Scalar(0)), seg.length);
-      const auto fitted = path_->inverse(i).with_rate(inside);
+      Scalar u;
+      if (inverse.has_rate()) {
+        const auto fitted = inverse.with_rate(inside);
+        u = fitted.u;
+        rate_ = fitted.du_ds;
+      } else {
+        u = inverse(inside);
+        rate_ = 0;
+      }
       segment_ = i;
       local_ = local;
-      u_ = local <= Scalar(0) ? Scalar(0) : local >= seg.length ? Scalar(1) : fitted.u;
-      rate_ = fitted.du_ds;
+      u_ = local <= Scalar(0) ? Scalar(0) : local >= seg.length ? Scalar(1) : u;
       return;
     }
     Scalar guess;
@@ -278,44 +287,45 @@ class BasicStepper {
   void write_blend(Setpoint& out, std::int64_t k,
                    const typename TrapezoidProfile<Scalar>::State st) noexcept {
     const auto& seg = path_->segment(segment_);
-    SegmentJet<Scalar> jet;
-    Scalar inv;  // 1 / |b'(u_)|, 0 where b' = 0
-    if (seg.inverse >= 0 && mode_ == StepperMode::exact) {
-      // A fitted blend (always a parabola): 1/|b'| is du/ds from the fit, so the tangent needs
-      // no square root and no division (a fifth of this tick on a path of flat blends).
-      // The local Bezier's middle control point is 0: b = v^2 e0 + u^2 e2 about the vertex.
-      const Vector e0 = seg.local.control_point(0), e2 = seg.local.control_point(2);
-      const Scalar u = u_, v = Scalar(1) - u;
-      jet.point = seg.p1 + ((v * v) * e0 + (u * u) * e2);
-      jet.first = Scalar(2) * (u * e2 - v * e0);
-      jet.second = Scalar(2) * (e0 + e2);
-      inv = rate_;
-    } else {
-      jet = seg.jet(u_);
-      const Scalar speed = jet.first.norm();
-      inv = speed > Scalar(0) ? Scalar(1) / speed : Scalar(0);
-      // Kept for the next tick's prediction, |b'| and (b'.b'')/|b'|^4 at u, only where it is
-      // used: a blend whose u comes from Newton.
-      if (mode_ == StepperMode::exact) {
-        speed_ = speed;
-        curl_ = jet.first.dot(jet.second) * (inv * inv) * (inv * inv);
-      }
-    }
     out.tick = k;
     out.t = static_cast<Scalar>(k) * profile_.period();
     out.segment = segment_;
     out.u = u_;
-    out.position = jet.point;
     out.speed = st.v;
     out.tangential_acceleration = st.a;
     out.s = mode_ == StepperMode::exact ? st.s : seg.start + path_->arc_length(segment_, u_);
-    if (inv > Scalar(0)) {
-      // With r = inv, tangent b' r and curvature vector (b'' - (b''.b') r^2 b') r^2, so the
-      // acceleration a r b' + v^2 (curvature) is a combination of b' and b'' alone.
-      const Scalar r2 = inv * inv, v2r2 = st.v * st.v * r2;
-      out.velocity = (st.v * inv) * jet.first;
-      out.acceleration =
-          (st.a * inv - v2r2 * r2 * jet.second.dot(jet.first)) * jet.first + v2r2 * jet.second;
+    if (seg.inverse >= 0 && mode_ == StepperMode::exact && rate_ > Scalar(0)) {
+      // A fitted blend (always a parabola) with an accurate rate r = du/ds = 1/|b'|: the
+      // tangent needs no square root and no division, which waited on each other and were
+      // the slowest part of a tick on a path of flat blends. With tangent b' r and curvature
+      // vector (b'' - (b''.b') r^2 b') r^2, the acceleration is a combination of b' and b''.
+      // A fitted blend's middle control point is 0 (BasicPath fits no other): the point is
+      // v^2 e0 + u^2 e2 about the vertex, and the derivatives the same as Bezier::jet()'s.
+      const Vector e0 = seg.local.control_point(0), e2 = seg.local.control_point(2);
+      const Scalar u = u_, v = Scalar(1) - u;
+      const Vector first = Scalar(2) * (u * e2 - v * e0), second = Scalar(2) * (e0 + e2);
+      const Scalar r = rate_, r2 = r * r, v2r2 = st.v * st.v * r2;
+      out.position = seg.p1 + ((v * v) * e0 + (u * u) * e2);
+      out.velocity = (st.v * r) * first;
+      out.acceleration = (st.a * r - v2r2 * (r2 * second.dot(first))) * first + v2r2 * second;
+      return;
+    }
+    const auto jet = seg.jet(u_);
+    const Scalar speed = jet.first.norm();
+    const Scalar inv = speed > Scalar(0) ? Scalar(1) / speed : Scalar(0);
+    // Kept for the next tick's prediction, |b'| and (b'.b'')/|b'|^4 at u, only where it is
+    // used: a blend whose u comes from Newton.
+    if (mode_ == StepperMode::exact && !path_->has_inverse(segment_)) {
+      speed_ = speed;
+      curl_ = jet.first.dot(jet.second) * (inv * inv) * (inv * inv);
+    }
+    out.position = jet.point;
+    if (speed > Scalar(0)) {
+      const Vector tangent = jet.first * inv;
+      // Curvature vector: the part of b'' normal to the tangent, over |b'|^2.
+      const Vector curvature = (jet.second - jet.second.dot(tangent) * tangent) * (inv * inv);
+      out.velocity = st.v * tangent;
+      out.acceleration = st.a * tangent + st.v * st.v * curvature;
     } else {
       out.velocity.setZero();
       out.acceleration.setZero();
@@ -346,7 +356,7 @@ class BasicStepper {
   Scalar local_ = 0;  // arc length of u_ from the segment start, exact mode [mm]
   Scalar speed_ = 0;  // |b'(u_)| [mm]
   Scalar curl_ = 0;   // (b'.b'') / |b'|^4 at u_ [1/mm^2]
-  Scalar rate_ = 0;   // du/ds at u_ on a fitted blend, exact mode [1/mm]
+  Scalar rate_ = 0;   // du/ds at u_ on a fitted blend whose fit has_rate(), else 0 [1/mm]
   bool done_ = false;
 };
 
