@@ -38,6 +38,18 @@ steadyfeed::test::RefPolygon ref_polygon(const QuadraticBezier<3>& c) {
   return p;
 }
 
+// 1 / |b'(u)| for `curve` at u, the speed computed in long double from the control points.
+long double reciprocal_speed(const QuadraticBezier<3>& curve, long double u) {
+  long double speed2 = 0;
+  for (int d = 0; d < 3; ++d) {
+    const long double p0 = curve.control_point(0)[d], p1 = curve.control_point(1)[d],
+                      p2 = curve.control_point(2)[d];
+    const long double first = 2 * ((1 - u) * (p1 - p0) + u * (p2 - p1));
+    speed2 += first * first;
+  }
+  return 1 / std::sqrt(speed2);
+}
+
 ArcLengthInverse<double> fit(const QuadraticBezier<3>& c) {
   const QuadraticArcLength<3> arc(c);
   return ArcLengthInverse<double>::fit(c, arc(1.0), [&](double u) { return arc(u); });
@@ -122,8 +134,12 @@ TEST(ArcLengthInverse, FlatBlendsMatchIndependentQuadrature) {
 // solves: all of them, or half for equal legs (to rounding of the unit directions). Corners from
 // 0.001 to 24 degrees need every term count from 4 to 16, with equal legs (the odd fit) and with
 // legs 0.5 and 0.5000005 mm (the general one); each fit must exist, say which kind it is, and meet
-// the tolerance against the long-double quadrature, whichever width solved it.
+// the tolerance against the long-double quadrature, whichever width solved it. Each must also
+// have its rate: with_rate()'s du/ds within rate_tolerance = 4e-12 of 1 / |b'(u)| (long-double
+// speed), inside too though the fit checks the ends only, since the stepper takes the tangent
+// as b' du/ds (a velocity error below 1e-9 mm/s at 200 mm/s).
 TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
+  double worst_rate[2] = {0, 0};
   for (const double out_leg : {0.5, 0.5000005}) {
     const bool equal = out_leg == 0.5;
     RandomCorners corners;
@@ -133,6 +149,7 @@ TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
       const ArcLengthInverse<double> inverse = fit(curve);
       ASSERT_TRUE(inverse.valid()) << deg << " degrees, out leg " << out_leg;
       EXPECT_EQ(inverse.symmetric(), equal) << deg << " degrees";
+      EXPECT_TRUE(inverse.has_rate()) << deg << " degrees, out leg " << out_leg;
       ++seen[static_cast<std::size_t>(inverse.terms())];
       const auto ref = ref_polygon(curve);
       const long double length = steadyfeed::test::bezier_length(ref, 1.0L);
@@ -143,61 +160,19 @@ TEST(ArcLengthInverse, EveryTermCountFitsToTolerance) {
         const long double s_back = steadyfeed::test::bezier_length(ref, inverse(s));
         EXPECT_LE(std::fabs(static_cast<double>(s_back - s)), tolerance)
             << deg << " degrees, out leg " << out_leg << " at " << f;
+        const auto r = inverse.with_rate(s);
+        const double rate_error =
+            static_cast<double>(std::fabs(r.du_ds / reciprocal_speed(curve, r.u) - 1.0L));
+        worst_rate[equal ? 0 : 1] = std::max(worst_rate[equal ? 0 : 1], rate_error);
+        EXPECT_LE(rate_error, ArcLengthInverse<double>::rate_tolerance)
+            << deg << " degrees, out leg " << out_leg << " at " << f;
       }
     }
     for (int terms = 4; terms <= ArcLengthInverse<double>::max_terms; ++terms)
       EXPECT_GT(seen[static_cast<std::size_t>(terms)], 0)
           << terms << " terms never needed, out leg " << out_leg;
   }
-}
-
-// 1 / |b'(u)| for `curve` at u, the speed computed in long double from the control points.
-long double reciprocal_speed(const QuadraticBezier<3>& curve, long double u) {
-  long double speed2 = 0;
-  for (int d = 0; d < 3; ++d) {
-    const long double p0 = curve.control_point(0)[d], p1 = curve.control_point(1)[d],
-                      p2 = curve.control_point(2)[d];
-    const long double first = 2 * ((1 - u) * (p1 - p0) + u * (p2 - p1));
-    speed2 += first * first;
-  }
-  return 1 / std::sqrt(speed2);
-}
-
-// with_rate() gives u to the fit's tolerance (long-double quadrature) and du/ds = 1 / |b'(u)|
-// (long-double speed) for every term count, odd and general fits, the straight 3-term one
-// included: the stepper takes the tangent as b' du/ds, so this is how far from unit it may be.
-// The fit checks the rate at the ends only; the bound, rate_tolerance = 4e-12, must hold inside
-// too (a velocity error below 1e-9 mm/s at 200 mm/s). Every one of these fits has its rate.
-TEST(ArcLengthInverse, TheRateIsTheReciprocalSpeedForEveryTermCount) {
-  double worst[2] = {0, 0};
-  const QuadraticBezier<3> straight(Vector3d(-0.5, 0, 0), Vector3d::Zero(), Vector3d(0.5, 0, 0));
-  for (const double out_leg : {0.5, 0.5000005}) {
-    const bool equal = out_leg == 0.5;
-    RandomCorners corners;
-    for (double deg = 0.001; deg <= 24.0; deg *= 1.08) {
-      const QuadraticBezier<3> curve = deg < 0.0015 ? straight : corners.local(deg, 0.5, out_leg);
-      const ArcLengthInverse<double> inverse = fit(curve);
-      ASSERT_TRUE(inverse.valid()) << deg;
-      EXPECT_TRUE(inverse.has_rate()) << deg << " degrees, out leg " << out_leg;
-      const auto ref = ref_polygon(curve);
-      const long double length = steadyfeed::test::bezier_length(ref, 1.0L);
-      const double tolerance =
-          64 * std::numeric_limits<double>::epsilon() * std::max(static_cast<double>(length), 1.0);
-      for (const double f : {0.0, 0.004, 0.2, 0.5, 0.61, 0.93, 1.0}) {
-        const double s = f * static_cast<double>(length);
-        const auto r = inverse.with_rate(s);
-        EXPECT_LE(std::fabs(static_cast<double>(steadyfeed::test::bezier_length(ref, r.u) - s)),
-                  tolerance)
-            << deg << " degrees at " << f;
-        const double error =
-            static_cast<double>(std::fabs(r.du_ds / reciprocal_speed(curve, r.u) - 1.0L));
-        worst[equal ? 0 : 1] = std::max(worst[equal ? 0 : 1], error);
-        EXPECT_LE(error, ArcLengthInverse<double>::rate_tolerance)
-            << deg << " degrees, out leg " << out_leg << " at " << f;
-      }
-    }
-  }
-  std::printf("worst |du/ds |b'| - 1|: odd %.3g, general %.3g\n", worst[0], worst[1]);
+  std::printf("worst |du/ds |b'| - 1|: odd %.3g, general %.3g\n", worst_rate[0], worst_rate[1]);
 }
 
 // The largest |s(u(s)) - s| of `inverse` on `c` at 25 arc lengths, both ends included, against
@@ -299,6 +274,9 @@ TEST(ArcLengthInverse, OddFitsOfAStraightAndOfAFloatCorner) {
   EXPECT_TRUE(line.symmetric());
   EXPECT_EQ(line.terms(), 3);
   EXPECT_LE(worst_error(straight, line), 4 * std::numeric_limits<double>::epsilon());
+  ASSERT_TRUE(line.has_rate());  // |b'| = 1 everywhere, so du/ds = 1
+  for (const double s : {0.0, 0.3, 1.0})
+    EXPECT_NEAR(line.with_rate(s).du_ds, 1.0, 4 * std::numeric_limits<double>::epsilon()) << s;
 
   using Vector3f = Eigen::Vector3f;
   const float scale = 1.0f / 128;

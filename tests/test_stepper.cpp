@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <utility>
 
 #include "stepper_fixtures.hpp"
 
@@ -185,6 +186,21 @@ TEST(Stepper, OutputsMatchFiniteDifferencesOfPositions) {
   EXPECT_GT(checked, 7000u);
 }
 
+// Velocity v t and acceleration a t + v^2 k of setpoint `sp` on blend `seg`, in long double: the
+// unit tangent t and curvature vector k from the blend's control points e0, 0, e2 about its
+// vertex (as the path holds it) at the setpoint's u.
+template <typename S>
+std::pair<Eigen::Matrix<long double, 3, 1>, Eigen::Matrix<long double, 3, 1>> blend_motion(
+    const Segment<S>& seg, const BasicSetpoint<S>& sp) {
+  using V = Eigen::Matrix<long double, 3, 1>;
+  const V e0 = seg.e0().template cast<long double>(), e2 = seg.e2().template cast<long double>();
+  const long double u = sp.u, v = sp.speed, a = sp.tangential_acceleration;
+  const V first = 2 * (u * e2 - (1 - u) * e0), second = 2 * (e0 + e2);
+  const V t = first / first.norm();
+  const V k = (second - second.dot(t) * t) / first.squaredNorm();
+  return {v * t, a * t + v * v * k};
+}
+
 // On a fitted blend the exact stepper takes 1/|b'| from the fit's du/ds instead of a square
 // root: velocity and acceleration must still be v t and a t + v^2 k, the unit tangent t and
 // the curvature vector k computed here in long double from the blend's control points at the
@@ -203,17 +219,9 @@ TEST(Stepper, FittedBlendsKeepTheirVelocityAndAccelerationExact) {
     std::size_t checked = 0;
     for (const Setpoint& sp : fx::run_all(c.path, m, StepperMode::exact)) {
       if (!c.path.has_inverse(sp.segment)) continue;
-      const Segment<double>& seg = c.path.segment(sp.segment);
-      using V = Eigen::Matrix<long double, 3, 1>;
-      // The blend as the path holds it: control points e0, 0, e2 about the vertex.
-      const V e0 = seg.e0().cast<long double>(), e2 = seg.e2().cast<long double>();
-      const long double u = sp.u;
-      const V first = 2 * (u * e2 - (1 - u) * e0), second = 2 * (e0 + e2);
-      const V t = first / first.norm();
-      const V k = (second - second.dot(t) * t) / first.squaredNorm();
-      const long double v = sp.speed, a = sp.tangential_acceleration;
-      const V velocity = v * t, acceleration = a * t + v * v * k;
-      ASSERT_LE((sp.velocity.cast<long double>() - velocity).norm(), 1e-11L * (1 + v)) << sp.tick;
+      const auto [velocity, acceleration] = blend_motion(c.path.segment(sp.segment), sp);
+      ASSERT_LE((sp.velocity.cast<long double>() - velocity).norm(), 1e-11L * (1 + sp.speed))
+          << sp.tick;
       ASSERT_LE((sp.acceleration.cast<long double>() - acceleration).norm(),
                 1e-10L * (1 + acceleration.norm()))
           << sp.tick;
@@ -275,19 +283,10 @@ TEST(Stepper, FloatFittedBlendsKeepFloatAccuracy) {
     while (!stepper.done()) {
       stepper.step(sp);
       if (!path.has_inverse(sp.segment)) continue;
-      const Segment<float>& seg = path.segment(sp.segment);
-      using V = Eigen::Matrix<long double, 3, 1>;
-      // The blend as the path holds it: control points e0, 0, e2 about the vertex.
-      const V e0 = seg.e0().cast<long double>(), e2 = seg.e2().cast<long double>();
-      const long double u = sp.u;
-      const V first = 2 * (u * e2 - (1 - u) * e0), second = 2 * (e0 + e2);
-      const V t = first / first.norm();
-      const V k = (second - second.dot(t) * t) / first.squaredNorm();
-      const long double v = sp.speed, a = sp.tangential_acceleration;
-      const V velocity = v * t, acceleration = a * t + v * v * k;
-      worst_v = std::max(
-          worst_v,
-          static_cast<double>((sp.velocity.cast<long double>() - velocity).norm() / (1 + v)));
+      const auto [velocity, acceleration] = blend_motion(path.segment(sp.segment), sp);
+      worst_v = std::max(worst_v,
+                         static_cast<double>((sp.velocity.cast<long double>() - velocity).norm() /
+                                             (1 + static_cast<long double>(sp.speed))));
       worst_a = std::max(
           worst_a, static_cast<double>((sp.acceleration.cast<long double>() - acceleration).norm() /
                                        (1 + acceleration.norm())));
