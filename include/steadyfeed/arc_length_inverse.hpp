@@ -104,28 +104,23 @@ class ArcLengthInverse {
     const bool converged = symmetric ? solve_nodes<true>(s_poly, terms, solved, length, t)
                                      : solve_nodes<false>(s_poly, terms, solved, length, t);
     if (!converged) return out;  // leave this blend to the path's Newton solve
-    Work coef{};
+    out.symmetric_ = symmetric;
     if (symmetric) {
-      // u - 1/2 = t / 2 is odd in x; the middle node, if any, has t = 0.
+      // u - 1/2 = t / 2 is odd in x (the middle node, if any, has t = 0): its odd powers
+      // x^(2m + 1) are kept, the 1/2 is a constant of evaluate(), and beside each the rate's
+      // coefficient of x^(2m): du/ds = scale du/dx = scale sum (2m + 1) a_m x^(2m).
       Work g{};
       for (int j = 0; j < solved; ++j) g[j] = t[j] / 2;
-      coef = interpolate_half(g, terms, Parity::odd);
-      coef[0] += 0.5;
+      const Work odd = interpolate_half(g, terms, Parity::odd);
+      const double scale = static_cast<double>(out.scale_);
+      for (int m = 0; m < max_terms / 2; ++m) {
+        out.coef_[2 * m] = static_cast<Scalar>(odd[2 * m + 1]);
+        out.coef_[2 * m + 1] = static_cast<Scalar>((2 * m + 1) * odd[2 * m + 1] * scale);
+      }
     } else {
       Work u{};
       for (int j = 0; j < terms; ++j) u[j] = (t[j] + 1) / 2;
-      coef = interpolate(u, terms);
-    }
-    out.symmetric_ = symmetric;
-    if (symmetric) {
-      // Odd powers x^(2m + 1) only, and beside them the rate's coefficients of x^(2m):
-      // du/ds = scale du/dx = scale sum (2m + 1) a_m x^(2m).
-      const double scale = static_cast<double>(out.scale_);
-      for (int m = 0; m < max_terms / 2; ++m) {
-        out.coef_[2 * m] = static_cast<Scalar>(coef[2 * m + 1]);
-        out.coef_[2 * m + 1] = static_cast<Scalar>((2 * m + 1) * coef[2 * m + 1] * scale);
-      }
-    } else {
+      const Work coef = interpolate(u, terms);
       for (int i = 0; i < max_terms; ++i) out.coef_[i] = static_cast<Scalar>(coef[i]);
     }
 
