@@ -64,8 +64,6 @@ struct RandomCorners {
     while (v.norm() < 0.1);
     return v.normalized();
   }
-  // A corner of the given turning angle with legs from `shortest` to `longest` [mm], equal
-  // legs (as the path builder makes them) when `symmetric`.
   // A random plane: unit d0 and unit n orthogonal to it.
   std::pair<Vector3d, Vector3d> plane() {
     const Vector3d d0 = direction();
@@ -73,6 +71,8 @@ struct RandomCorners {
     n = (n - n.dot(d0) * d0).normalized();
     return {d0, n};
   }
+  // A corner of the given turning angle with legs from `shortest` to `longest` [mm], equal
+  // legs (as the path builder makes them) when `symmetric`.
   QuadraticBezier<3> next(double angle_deg, double shortest, double longest,
                           bool symmetric = false) {
     const auto [d0, n] = plane();
