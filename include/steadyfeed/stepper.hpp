@@ -187,6 +187,7 @@ class BasicStepper {
       u_ = local <= Scalar(0) ? Scalar(0) : local >= seg.length ? Scalar(1) : u;
       return;
     }
+    rate_ = 0;
     Scalar guess;
     if (i == segment_ && speed_ > Scalar(0)) {
       const Scalar ds = local - local_;
@@ -294,7 +295,7 @@ class BasicStepper {
     out.speed = st.v;
     out.tangential_acceleration = st.a;
     out.s = mode_ == StepperMode::exact ? st.s : seg.start + path_->arc_length(segment_, u_);
-    if (seg.inverse >= 0 && mode_ == StepperMode::exact && rate_ > Scalar(0)) {
+    if (rate_ > Scalar(0)) {  // exact mode, on a fitted blend whose fit has_rate()
       // A fitted blend (always a parabola) with an accurate rate r = du/ds = 1/|b'|: the
       // tangent needs no square root and no division, which waited on each other and were
       // the slowest part of a tick on a path of flat blends. With tangent b' r and curvature
@@ -356,7 +357,8 @@ class BasicStepper {
   Scalar local_ = 0;  // arc length of u_ from the segment start, exact mode [mm]
   Scalar speed_ = 0;  // |b'(u_)| [mm]
   Scalar curl_ = 0;   // (b'.b'') / |b'|^4 at u_ [1/mm^2]
-  Scalar rate_ = 0;   // du/ds at u_ on a fitted blend whose fit has_rate(), else 0 [1/mm]
+  Scalar rate_ = 0;   // exact mode: du/ds at u_ on a fitted blend whose fit has_rate(), else 0
+                      // (set by every locate_exact()) [1/mm]
   bool done_ = false;
 };
 
