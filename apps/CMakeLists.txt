@@ -5,21 +5,21 @@ find_package(fmt REQUIRED)
 
 # planner_cli: G-code in, joint setpoints out. CLI11 and nlohmann-json are used here only.
 add_executable(planner_cli
-  planner_cli.cpp
-  planner_cli_input.cpp
-  planner_cli_report.cpp
-  svg_plot.cpp
+  planner_cli/planner_cli.cpp
+  planner_cli/planner_cli_input.cpp
+  planner_cli/planner_cli_report.cpp
+  planner_cli/svg_plot.cpp
 )
 target_link_libraries(planner_cli PRIVATE steadyfeed::steadyfeed CLI11::CLI11
                                           nlohmann_json::nlohmann_json fmt::fmt)
 steadyfeed_set_warnings(planner_cli)
 
 # Example 1: the paper's paths, corner diagnostics and ripple (core library only).
-add_executable(example_paper example_paper.cpp)
+add_executable(example_paper examples/example_paper.cpp)
 target_link_libraries(example_paper PRIVATE steadyfeed::core)
 steadyfeed_set_warnings(example_paper)
 
 # Example: the paper's circle on a linear delta, joint acceleration peaks and max constant speed.
-add_executable(example_delta_circle example_delta_circle.cpp)
+add_executable(example_delta_circle examples/example_delta_circle.cpp)
 target_link_libraries(example_delta_circle PRIVATE steadyfeed::steadyfeed)
 steadyfeed_set_warnings(example_delta_circle)

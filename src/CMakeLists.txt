@@ -17,5 +17,7 @@ add_library(steadyfeed_io STATIC
 )
 add_library(steadyfeed::io ALIAS steadyfeed_io)
 target_link_libraries(steadyfeed_io PUBLIC steadyfeed_core Threads::Threads PRIVATE yaml-cpp fmt::fmt)
+# Private headers (the G-code lexer and arc expansion) sit beside the sources.
+target_include_directories(steadyfeed_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(steadyfeed_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
 steadyfeed_set_warnings(steadyfeed_io)

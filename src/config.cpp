@@ -1,4 +1,4 @@
-#include "steadyfeed/config.hpp"
+#include "steadyfeed/io/config.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -15,7 +15,7 @@
 #include <map>
 #include <sstream>
 
-#include "steadyfeed/error.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed {
 

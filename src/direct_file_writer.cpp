@@ -9,7 +9,7 @@
 #include <cstring>
 #include <new>
 
-#include "steadyfeed/setpoint_writer.hpp"
+#include "steadyfeed/io/setpoint_writer.hpp"
 
 namespace steadyfeed::detail {
 

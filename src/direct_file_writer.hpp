@@ -12,7 +12,7 @@
 #include <string>
 #include <thread>
 
-#include "steadyfeed/setpoint_writer.hpp"
+#include "steadyfeed/io/setpoint_writer.hpp"
 
 namespace steadyfeed::detail {
 

@@ -1,4 +1,4 @@
-#include "steadyfeed/gcode_arc.hpp"
+#include "gcode_arc.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "steadyfeed/gcode_lexer.hpp"
+#include "gcode_lexer.hpp"
 
 #include <charconv>
 #include <cmath>

@@ -4,10 +4,10 @@
 #include <string_view>
 #include <utility>
 
-#include "steadyfeed/error.hpp"
-#include "steadyfeed/gcode.hpp"
-#include "steadyfeed/gcode_arc.hpp"
-#include "steadyfeed/gcode_lexer.hpp"
+#include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/io/gcode.hpp"
+#include "gcode_arc.hpp"
+#include "gcode_lexer.hpp"
 
 namespace steadyfeed {
 

@@ -7,7 +7,7 @@
 #include <optional>
 
 #include "klipper_ini.hpp"
-#include "steadyfeed/machine_import.hpp"
+#include "steadyfeed/io/machine_import.hpp"
 
 namespace steadyfeed {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "steadyfeed/error.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed::klipper {
 

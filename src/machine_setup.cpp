@@ -1,4 +1,4 @@
-#include "steadyfeed/machine_setup.hpp"
+#include "steadyfeed/io/machine_setup.hpp"
 
 #include <algorithm>
 #include <cmath>

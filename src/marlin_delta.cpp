@@ -9,7 +9,7 @@
 #include <map>
 #include <sstream>
 
-#include "steadyfeed/machine_import.hpp"
+#include "steadyfeed/io/machine_import.hpp"
 
 namespace steadyfeed {
 

@@ -1,9 +1,9 @@
-#include "steadyfeed/point_list.hpp"
+#include "steadyfeed/io/point_list.hpp"
 
 #include <charconv>
 #include <cmath>
 
-#include "steadyfeed/error.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed {
 

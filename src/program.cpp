@@ -1,4 +1,4 @@
-#include "steadyfeed/program.hpp"
+#include "steadyfeed/io/program.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <limits>
 #include <utility>
 
-#include "steadyfeed/error.hpp"
-#include "steadyfeed/machine_setup.hpp"
+#include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/io/machine_setup.hpp"
 
 namespace steadyfeed {
 

@@ -1,4 +1,4 @@
-#include "steadyfeed/setpoint_writer.hpp"
+#include "steadyfeed/io/setpoint_writer.hpp"
 
 #include "direct_file_writer.hpp"
 

@@ -1,4 +1,4 @@
-#include "steadyfeed/shortest_double.hpp"
+#include "steadyfeed/io/shortest_double.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "steadyfeed/threaded_csv_writer.hpp"
+#include "steadyfeed/io/threaded_csv_writer.hpp"
 
 #include <algorithm>
 

@@ -15,7 +15,7 @@ target_link_libraries(steadyfeed_bench PRIVATE steadyfeed::steadyfeed benchmark:
 target_link_libraries(steadyfeed_bench PRIVATE ${orocos_kdl_LIBRARIES})
 target_include_directories(steadyfeed_bench SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 # stepper_fixtures.hpp, the paths shared with the tests.
-target_include_directories(steadyfeed_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_include_directories(steadyfeed_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(steadyfeed_bench PRIVATE
   STEADYFEED_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   STEADYFEED_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"

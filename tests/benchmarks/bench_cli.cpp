@@ -11,9 +11,9 @@
 #include <string>
 #include <type_traits>
 
-#include "steadyfeed/program.hpp"
-#include "steadyfeed/setpoint_writer.hpp"
-#include "steadyfeed/threaded_csv_writer.hpp"
+#include "steadyfeed/io/program.hpp"
+#include "steadyfeed/io/setpoint_writer.hpp"
+#include "steadyfeed/io/threaded_csv_writer.hpp"
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string>
 
-#include "steadyfeed/gcode.hpp"
+#include "steadyfeed/io/gcode.hpp"
 
 namespace {
 

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "bench_cases.hpp"
-#include "steadyfeed/linear_delta.hpp"
+#include "steadyfeed/core/linear_delta.hpp"
 #include "stepper_fixtures.hpp"
 
 namespace {

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "bench_cases.hpp"
-#include "steadyfeed/linear_delta.hpp"
-#include "steadyfeed/path_builder.hpp"
+#include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/plan/path_builder.hpp"
 #include "stepper_fixtures.hpp"
 
 namespace {

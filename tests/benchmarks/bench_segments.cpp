@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "steadyfeed/arc_length.hpp"
+#include "steadyfeed/core/arc_length.hpp"
 
 namespace {
 

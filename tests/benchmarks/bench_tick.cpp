@@ -8,8 +8,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "steadyfeed/linear_delta.hpp"
-#include "steadyfeed/stepper.hpp"
+#include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/core/stepper.hpp"
 #include "stepper_fixtures.hpp"
 
 namespace {

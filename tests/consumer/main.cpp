@@ -1,6 +1,6 @@
 // A program outside the source tree that finds the installed package and uses it.
-#include <steadyfeed/arc_length.hpp>
-#include <steadyfeed/bezier.hpp>
+#include <steadyfeed/core/arc_length.hpp>
+#include <steadyfeed/core/bezier.hpp>
 
 #include <cmath>
 #include <cstdio>

@@ -15,8 +15,8 @@
 #include <utility>
 #include <vector>
 
-#include "steadyfeed/config.hpp"
-#include "steadyfeed/error.hpp"
+#include "steadyfeed/io/config.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace {
 

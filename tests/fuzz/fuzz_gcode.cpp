@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "steadyfeed/error.hpp"
-#include "steadyfeed/gcode.hpp"
+#include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/io/gcode.hpp"
 
 namespace {
 

@@ -31,11 +31,11 @@
 
 #include <Eigen/Core>
 
-#include "steadyfeed/error.hpp"
-#include "steadyfeed/motion_profile.hpp"
-#include "steadyfeed/path.hpp"
-#include "steadyfeed/path_builder.hpp"
-#include "steadyfeed/stepper.hpp"
+#include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/core/motion_profile.hpp"
+#include "steadyfeed/core/path.hpp"
+#include "steadyfeed/plan/path_builder.hpp"
+#include "steadyfeed/core/stepper.hpp"
 
 namespace {
 

@@ -1,0 +1,310 @@
+#pragma once
+// A smoothed path: one run of contiguous segments from rest to rest, with the arc-length
+// bookkeeping that the per-tick stepper needs.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+#include "steadyfeed/core/arc_length.hpp"
+#include "steadyfeed/core/arc_length_inverse.hpp"
+#include "steadyfeed/core/arc_length_table.hpp"
+#include "steadyfeed/core/huge_pages.hpp"
+#include "steadyfeed/core/segment.hpp"
+
+namespace steadyfeed {
+
+// How a polyline vertex was treated by the path builder.
+enum class CornerKind : std::uint8_t {
+  blended,    // replaced by a corner blend
+  collinear,  // turning angle below the collinear threshold: the lines just continue
+  stop,       // near-reversal: the path is split here into two runs with an exact stop
+};
+
+// Diagnostics of one inner polyline vertex.
+struct CornerReport {
+  std::size_t vertex = 0;                 // index of the vertex in the caller's point list
+  CornerKind kind = CornerKind::blended;  // what was done
+  double turning_angle = 0;               // angle between incoming and outgoing edge [rad]
+  double delta_requested = 0;             // blend size asked for (from delta or tolerance) [mm]
+  double delta = 0;           // blend size used: min(requested, |edge_in|/2, |edge_out|/2) [mm]
+  bool capped = false;        // true when an edge cap made delta smaller than requested
+  double deviation = 0;       // distance from the vertex to the path [mm]
+  double peak_curvature = 0;  // largest curvature on the blend [1/mm]
+  double weight = 1;          // middle weight of the blend [-] (1 for parabolas)
+};
+
+// Segments of one run, stored contiguously; built by build_paths() or by appending segments.
+template <typename Scalar = double>
+class BasicPath {
+ public:
+  using Vector = Eigen::Matrix<Scalar, 3, 1>;
+  // Capacity of a rational blend's arc-length table (panels).
+  static constexpr int table_panels = 64;
+  // Most Newton steps parameter_at() takes; each stays inside a bracket of the root [-].
+  static constexpr int max_newton_steps = 12;
+  // Segments a cursor scans linearly before it switches to binary search.
+  static constexpr std::size_t linear_scan = 8;
+
+  // A position on the path.
+  struct Location {
+    std::size_t segment = 0;  // segment index
+    Scalar u = 0;             // parameter within the segment [-]
+  };
+
+  // An empty path.
+  BasicPath() = default;
+
+  // Appends a segment; its length and start are (re)computed here. Planning time.
+  void append(Segment<Scalar> segment) {
+    segment.start = length_;
+    segment.table = -1;
+    segment.inverse = -1;
+    switch (segment.kind) {
+      case SegmentKind::line:
+        segment.length = (segment.p2 - segment.p0).norm();
+        if (!(segment.direction.squaredNorm() > Scalar(0)) && segment.length > Scalar(0))
+          segment.direction = (segment.p2 - segment.p0) / segment.length;
+        break;
+      case SegmentKind::parabola:
+        parabolas_.emplace_back(segment.local_parabola());
+        segment.table = static_cast<std::int32_t>(parabolas_.size() - 1);
+        segment.length = parabolas_.back()(Scalar(1));
+        break;
+      case SegmentKind::rational: {
+        const auto curve = segment.local_rational();
+        tables_.emplace_back(curve);
+        segment.table = static_cast<std::int32_t>(tables_.size() - 1);
+        segment.length = tables_.back().total();
+        break;
+      }
+    }
+    length_ += segment.length;
+    segments_.push_back(segment);
+    if (segment.kind == SegmentKind::parabola) fit_inverse(segments_.size() - 1);
+  }
+
+  // Makes room for `segments` segments, of which `parabolas` parabolic and `rationals` rational
+  // blends, and `corners` corner records, so that building allocates once. Planning time.
+  void reserve(std::size_t segments, std::size_t parabolas, std::size_t rationals,
+               std::size_t corners) {
+    segments_.reserve(segments);
+    parabolas_.reserve(parabolas);
+    inverses_.reserve(parabolas);
+    tables_.reserve(rationals);
+    corners_.reserve(corners);
+  }
+
+  // Adds a corner record and returns its index (for Segment::corner).
+  std::int32_t add_corner(const CornerReport& report) {
+    corners_.push_back(report);
+    return static_cast<std::int32_t>(corners_.size() - 1);
+  }
+
+  // Number of segments.
+  std::size_t size() const noexcept { return segments_.size(); }
+  // True when there are no segments.
+  bool empty() const noexcept { return segments_.empty(); }
+  // Segment i.
+  const Segment<Scalar>& segment(std::size_t i) const noexcept { return segments_[i]; }
+  // All segments in order.
+  const PathArray<Segment<Scalar>>& segments() const noexcept { return segments_; }
+  // Corner diagnostics of the vertices inside this run (and the stop that ends it, if any).
+  const PathArray<CornerReport>& corners() const noexcept { return corners_; }
+  // Total arc length [mm].
+  Scalar length() const noexcept { return length_; }
+  // First point [mm].
+  Vector start_point() const noexcept { return segments_.front().p0; }
+  // Last point [mm].
+  Vector end_point() const noexcept { return segments_.back().p2; }
+
+  // Arc length from the start of segment i to parameter u [mm].
+  Scalar arc_length(std::size_t i, Scalar u) const noexcept {
+    const Segment<Scalar>& seg = segments_[i];
+    switch (seg.kind) {
+      case SegmentKind::line:
+        return u * seg.length;
+      case SegmentKind::parabola:
+        return parabolas_[static_cast<std::size_t>(seg.table)](u);
+      case SegmentKind::rational:
+      default:
+        return tables_[static_cast<std::size_t>(seg.table)].at(seg.local_rational(), u);
+    }
+  }
+
+  // Arc lengths from the start of segment i at u = j / n, j = 0..n, into out[0..n] [mm]: the
+  // values of arc_length(i, j / n) to rounding, in one sweep (planning: the feasibility grid).
+  void grid_arc_lengths(std::size_t i, int n, Scalar* out) const noexcept {
+    const Segment<Scalar>& seg = segments_[i];
+    if (seg.kind == SegmentKind::parabola) {
+      parabolas_[static_cast<std::size_t>(seg.table)].at_grid(n, out);
+      return;
+    }
+    for (int j = 0; j <= n; ++j)
+      out[j] = arc_length(i, static_cast<Scalar>(j) / static_cast<Scalar>(n));
+  }
+
+  // Parametric speed |d point / du| of segment i at u [mm].
+  Scalar speed(std::size_t i, Scalar u) const noexcept {
+    const Segment<Scalar>& seg = segments_[i];
+    switch (seg.kind) {
+      case SegmentKind::line:
+        return seg.length;
+      case SegmentKind::parabola:
+        return parabolas_[static_cast<std::size_t>(seg.table)].speed(u);
+      case SegmentKind::rational:
+      default:
+        return seg.jet(u).first.norm();
+    }
+  }
+
+  // Parameter u in segment i whose arc length from the segment start is `s_local` [mm], for any
+  // `guess` in [0, 1]. Flat parabolic blends answer from their fitted inverse (see
+  // ArcLengthInverse, has_inverse()); every other blend by a safeguarded Newton iteration from
+  // `guess`: at most max_newton_steps steps, each kept inside a bracket of the root that is
+  // bisected when the step would leave it. Each step adds the second-order (Chebyshev)
+  // correction -f'' dN^2 / (2 f'), f = s(u), f' = |b'|, f'' = b'.b''/|b'|, which leaves an error
+  // of (f''^2 / (2 f'^2) - f''' / (6 f')) dN^3 to leading order, with
+  // f''' / f' = (|b''|^2 + b'.b''') / |b'|^2 - (f''/f')^2. Once twice that bound is below rounding
+  // the step is taken without a further arc-length evaluation (b''' = 0 on a parabola; a
+  // rational blend's comes from its quadratic denominator); a bisection step is always checked.
+  // (With f''' left out, a step from near the middle of a sharp blend, where f'' = 0, was once
+  // taken unchecked 0.02 mm off.) Exact for lines.
+  Scalar parameter_at(std::size_t i, Scalar s_local, Scalar guess) const noexcept {
+    const Segment<Scalar>& seg = segments_[i];
+    if (!(seg.length > Scalar(0))) return Scalar(0);
+    if (s_local <= Scalar(0)) return Scalar(0);
+    if (s_local >= seg.length) return Scalar(1);
+    if (seg.kind == SegmentKind::line) return s_local / seg.length;
+    if (seg.inverse >= 0) return inverses_[static_cast<std::size_t>(seg.inverse)](s_local);
+    const Scalar tolerance =
+        Scalar(4) * std::numeric_limits<Scalar>::epsilon() * std::max(seg.length, Scalar(1));
+    Scalar lo = 0, hi = 1;
+    Scalar u = std::clamp(guess, Scalar(0), Scalar(1));
+    for (int step = 0; step < max_newton_steps; ++step) {
+      const Scalar f = arc_length(i, u) - s_local;
+      if (f > Scalar(0))
+        hi = u;
+      else
+        lo = u;
+      if (std::fabs(f) <= tolerance) break;
+      const auto jet = seg.jet(u);
+      const Scalar d1 = jet.first.norm();
+      if (!(d1 > Scalar(0))) {
+        u = (lo + hi) / Scalar(2);
+        continue;
+      }
+      const Scalar ratio = jet.first.dot(jet.second) / (d1 * d1);  // f'' / f'
+      const Scalar newton = -f / d1;
+      const Scalar next = u + newton - ratio * newton * newton / Scalar(2);
+      if (!(next > lo && next < hi)) {
+        u = (lo + hi) / Scalar(2);
+        continue;
+      }
+      // f''' / f' = (|b''|^2 + b'.b''') / |b'|^2 - (f''/f')^2.
+      const Scalar third =
+          (jet.second.squaredNorm() + jet.first.dot(seg.third_derivative(u, jet))) / (d1 * d1) -
+          ratio * ratio;
+      const Scalar left = (ratio * ratio + std::fabs(third) / Scalar(3)) *
+                          std::fabs(newton * newton * newton) * d1;  // twice the bound [mm]
+      u = next;
+      if (left <= tolerance) break;
+    }
+    return u;
+  }
+
+  // True when segment i answers parameter_at() from a fitted polynomial, without arc-length
+  // evaluations and whatever the guess.
+  bool has_inverse(std::size_t i) const noexcept { return segments_[i].inverse >= 0; }
+  // The fitted u(s) of segment i, or an empty fit (valid() false) where !has_inverse(i).
+  const ArcLengthInverse<Scalar>& inverse(std::size_t i) const noexcept {
+    static constexpr ArcLengthInverse<Scalar> none{};  // constant-initialised: no guard
+    const std::int32_t k = segments_[i].inverse;
+    return k >= 0 ? inverses_[static_cast<std::size_t>(k)] : none;
+  }
+
+  // Index of the segment containing arc length s [mm], searching forward from `from`: a few
+  // segments linearly, then binary search, so at most linear_scan + 64 comparisons.
+  std::size_t find_segment(Scalar s, std::size_t from) const noexcept {
+    const std::size_t n = segments_.size();
+    std::size_t i = std::min(from, n - 1);
+    for (std::size_t k = 0; k < linear_scan; ++k) {
+      if (i + 1 >= n || s < segments_[i].start + segments_[i].length) return i;
+      ++i;
+    }
+    std::size_t lo = i, hi = n - 1;  // answer in [lo, hi]
+    while (lo < hi) {
+      const std::size_t mid = lo + (hi - lo + 1) / 2;
+      if (segments_[mid].start <= s)
+        lo = mid;
+      else
+        hi = mid - 1;
+    }
+    return lo;
+  }
+
+  // Segment and parameter at path arc length s [mm] (clamped to the path).
+  Location locate(Scalar s) const noexcept {
+    if (segments_.empty()) return {};
+    s = std::clamp(s, Scalar(0), length_);
+    const std::size_t i = find_segment(s, 0);
+    const Segment<Scalar>& seg = segments_[i];
+    const Scalar local = s - seg.start;
+    const Scalar guess = seg.length > Scalar(0) ? local / seg.length : Scalar(0);
+    return {i, parameter_at(i, local, guess)};
+  }
+
+  // The same path in another scalar type (for example float for a small controller). Lengths
+  // and tables are recomputed in the new type.
+  template <typename Other>
+  BasicPath<Other> cast() const {
+    BasicPath<Other> out;
+    for (const CornerReport& c : corners_) out.add_corner(c);
+    for (const Segment<Scalar>& s : segments_) {
+      Segment<Other> t;
+      t.kind = s.kind;
+      t.p0 = s.p0.template cast<Other>();
+      t.p1 = s.p1.template cast<Other>();
+      t.p2 = s.p2.template cast<Other>();
+      t.local = QuadraticBezier<3, Other>(s.local.control_points().template cast<Other>());
+      t.direction = s.direction.template cast<Other>();
+      t.weight = static_cast<Other>(s.weight);
+      t.corner = s.corner;
+      out.append(t);
+    }
+    return out;
+  }
+
+ private:
+  // Fits u(s) of parabola segment i when it is flat enough (planning time). Only the fits that
+  // exist are kept: most blends of a printing path turn too sharply for one, and a slot each
+  // would be 144 bytes per blend written for nothing.
+  void fit_inverse(std::size_t i) {
+    Segment<Scalar>& seg = segments_[i];
+    // The stepper evaluates a fitted blend as v^2 e0 + u^2 e2 about its vertex, which holds for
+    // every blend built as documented (Segment::blend); any other keeps the general jet.
+    if (!(seg.local.control_point(1).array() == Scalar(0)).all()) return;
+    const auto& arc = parabolas_[static_cast<std::size_t>(seg.table)];
+    const auto inverse = ArcLengthInverse<Scalar>::fit(seg.local_parabola(), seg.length,
+                                                       [&](Scalar u) { return arc(u); });
+    if (!inverse.valid()) return;
+    inverses_.push_back(inverse);
+    seg.inverse = static_cast<std::int32_t>(inverses_.size() - 1);
+  }
+
+  // On huge pages once large (HugePageAllocator): long runs are built with far fewer faults.
+  PathArray<Segment<Scalar>> segments_;
+  PathArray<ArcLengthTable<Scalar, table_panels>> tables_;  // rational blends
+  PathArray<QuadraticArcLength<3, Scalar>> parabolas_;      // parabolic blends
+  PathArray<ArcLengthInverse<Scalar>> inverses_;            // the u(s) that were fitted
+  PathArray<CornerReport> corners_;
+  Scalar length_ = 0;
+};
+
+// The path type used throughout: double precision.
+using Path = BasicPath<double>;
+
+}  // namespace steadyfeed

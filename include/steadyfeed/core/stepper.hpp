@@ -1,0 +1,426 @@
+#pragma once
+// The per-servo-tick interpolator: one call per tick advances the curve parameter so that the
+// tool moves at constant speed along a path, with trapezoidal ramps (paper section 3-4).
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "steadyfeed/core/motion_profile.hpp"
+#include "steadyfeed/core/path.hpp"
+#include "steadyfeed/core/speed_profile.hpp"
+
+namespace steadyfeed {
+
+// How the curve parameter is advanced.
+enum class StepperMode : std::uint8_t {
+  taylor,  // the paper's second-order Taylor update (eq. 4-5) with segment hand-over (eq. 11-13)
+  exact,   // u from the arc length s(t) of the profile: fitted inverse or safeguarded Newton
+};
+
+// What step() reports (0 working, 1 finished, as Ruckig numbers its results).
+enum class StepStatus : int {
+  working = 0,   // a setpoint was written and more follow
+  finished = 1,  // the setpoint written is the last one: the end point at rest
+};
+
+// One servo tick's output.
+template <typename Scalar = double>
+struct BasicSetpoint {
+  using Vector = Eigen::Matrix<Scalar, 3, 1>;
+  std::int64_t tick = 0;                 // tick index k from the start of the run
+  Scalar t = 0;                          // time k Ts [s]
+  Scalar s = 0;                          // arc length from the run's start [mm]
+  Scalar speed = 0;                      // path speed [mm/s]
+  Scalar tangential_acceleration = 0;    // d speed / dt [mm/s^2]
+  Vector position = Vector::Zero();      // tool position [mm]
+  Vector velocity = Vector::Zero();      // tool velocity [mm/s]
+  Vector acceleration = Vector::Zero();  // tool acceleration, tangential plus normal [mm/s^2]
+  std::size_t segment = 0;               // index of the segment in the path
+  Scalar u = 0;                          // parameter within that segment [-]
+};
+
+// The double-precision setpoint.
+using Setpoint = BasicSetpoint<double>;
+
+// Steps one run of a path from rest to rest. Construction validates and may throw; step() is
+// noexcept, allocates nothing, does no I/O, and its work is bounded by a constant: at most
+// Path::linear_scan + 64 segment comparisons to find the segment (binary search beyond a few
+// segments, however short they are) and Path::max_newton_steps arc-length evaluations. The
+// path must outlive the stepper.
+//
+//   Stepper stepper(path, {20.0, 100.0, 1e-3}, StepperMode::exact);
+//   Setpoint sp;
+//   while (!stepper.done()) {
+//     stepper.step(sp);
+//     send_to_drive(sp.position);
+//   }
+template <typename Scalar = double>
+class BasicStepper {
+ public:
+  using Path = BasicPath<Scalar>;
+  using Setpoint = BasicSetpoint<Scalar>;
+  using Vector = Eigen::Matrix<Scalar, 3, 1>;
+  // Most ticks a run may take [-]: 1e12, about 31 years at 1 ms.
+  static constexpr double max_ticks = 1e12;
+  // Segments the Taylor hand-over crosses in one tick before it falls back to a search.
+  static constexpr int max_taylor_handovers = 16;
+
+  // Tag for the constructor that trusts its input (see stepper_problem()).
+  struct Unchecked {};
+
+  // Why a path and settings cannot be stepped, or null when they can. noexcept, for firmware
+  // built without exceptions, which then uses the Unchecked constructor.
+  static const char* stepper_problem(const Path& path, const MotionSettings& motion) noexcept {
+    if (const char* problem = motion_problem(motion)) return problem;
+    if (path.empty() || !(path.length() > Scalar(0))) return "cannot step an empty path";
+    if (!std::isfinite(static_cast<double>(path.length()))) return "path length is not finite";
+    // The tick counter is 64-bit; a run longer than max_ticks (31 years at 1 ms) is a mistake in
+    // the settings (a speed of 1e-300 mm/s, say), not a run.
+    const double ticks = (static_cast<double>(path.length()) / motion.speed +
+                          2 * motion.speed / motion.acceleration) /
+                         motion.servo_period;
+    if (!(ticks < max_ticks)) return "the run would take more than 1e12 servo ticks";
+    return nullptr;
+  }
+
+  // Why a path and a planned profile cannot be stepped together, or null when they can.
+  static const char* stepper_problem(const Path& path,
+                                     const PiecewiseProfile<Scalar>& profile) noexcept {
+    if (path.empty() || !(path.length() > Scalar(0))) return "cannot step an empty path";
+    if (const char* problem = profile_problem(profile)) return problem;
+    const Scalar gap = std::fabs(profile.length() - path.length());
+    if (!(gap <= Scalar(1e-9) * std::max(path.length(), Scalar(1))))
+      return "the speed profile's length is not the path's";
+    return nullptr;
+  }
+
+  // For input that stepper_problem() accepted. noexcept; allocates nothing.
+  BasicStepper(const Path& path, const MotionSettings& motion, StepperMode mode, Unchecked) noexcept
+      : path_(&path),
+        mode_(mode),
+        profile_(path.length(), motion),
+        ticks_(profile_.ticks()),
+        period_(profile_.period()) {
+    reset();
+  }
+
+  // Steps `path` along a planned profile (feed_planner.hpp), whose pieces must outlive the
+  // stepper, for input that stepper_problem(path, profile) accepted. noexcept.
+  BasicStepper(const Path& path, const PiecewiseProfile<Scalar>& profile, StepperMode mode,
+               Unchecked) noexcept
+      : path_(&path),
+        mode_(mode),
+        pieces_(profile),
+        piecewise_(true),
+        ticks_(profile.ticks()),
+        period_(profile.period()) {
+    reset();
+  }
+
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+  // Throws Error(config) for non-positive settings and Error(input) for an empty path.
+  BasicStepper(const Path& path, const MotionSettings& motion, StepperMode mode)
+      : BasicStepper(path, checked(path, motion), mode, Unchecked{}) {}
+
+  // Throws Error(input) naming what stepper_problem(path, profile) found.
+  BasicStepper(const Path& path, const PiecewiseProfile<Scalar>& profile, StepperMode mode)
+      : BasicStepper(path, checked(path, profile), mode, Unchecked{}) {}
+#endif
+
+  // Back to the start of the run.
+  void reset() noexcept {
+    tick_ = 0;
+    segment_ = 0;
+    u_ = 0;
+    local_ = 0;
+    speed_ = 0;
+    curl_ = 0;
+    rate_ = 0;
+    piece_ = 0;
+    previous_ = {};
+    done_ = false;
+  }
+
+  // Writes the setpoint of the next tick into `out`. The first call gives the start point at
+  // t = 0; the call that returns finished gives the end point exactly, at rest. Calls after
+  // that repeat the end point.
+  StepStatus step(Setpoint& out) noexcept {
+    const std::int64_t k = std::min(tick_, ticks_);
+    if (k >= ticks_) {
+      write_end(out, k);
+      done_ = true;
+      return StepStatus::finished;
+    }
+    const State state = state_at(k);
+    if (mode_ == StepperMode::exact) {
+      locate_exact(state.s);
+    } else {
+      if (k > 0) advance_taylor(previous_);
+      previous_ = state;
+    }
+    write(out, k, state);
+    ++tick_;
+    return StepStatus::working;
+  }
+
+  // True once the final setpoint has been produced.
+  bool done() const noexcept {
+    return done_;
+  }
+  // Number of setpoints a full run produces (ticks + 1, counting t = 0).
+  std::int64_t setpoint_count() const noexcept {
+    return ticks_ + 1;
+  }
+  // The trapezoid in use (an empty one when stepping a planned profile).
+  const TrapezoidProfile<Scalar>& profile() const noexcept {
+    return profile_;
+  }
+  // The planned profile in use (an empty one when stepping a trapezoid).
+  const PiecewiseProfile<Scalar>& planned_profile() const noexcept {
+    return pieces_;
+  }
+  // The path being stepped.
+  const Path& path() const noexcept {
+    return *path_;
+  }
+  // The mode chosen at construction.
+  StepperMode mode() const noexcept {
+    return mode_;
+  }
+
+ private:
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+  static const MotionSettings& checked(const Path& path, const MotionSettings& motion) {
+    validate(motion);
+    if (const char* problem = stepper_problem(path, motion)) throw Error(ErrorKind::input, problem);
+    return motion;
+  }
+  static const PiecewiseProfile<Scalar>& checked(const Path& path,
+                                                 const PiecewiseProfile<Scalar>& profile) {
+    if (const char* problem = stepper_problem(path, profile))
+      throw Error(ErrorKind::input, problem);
+    return profile;
+  }
+#endif
+
+  using State = typename TrapezoidProfile<Scalar>::State;
+
+  // The time law's state at tick k: the trapezoid's, or the planned profile's from its cursor.
+  State state_at(std::int64_t k) noexcept {
+    if (__builtin_expect(piecewise_, 0)) return pieces_.at_tick(k, piece_);
+    return profile_.at_tick(k);
+  }
+
+  // Exact mode: find the segment holding s, then u: on a line directly, on a flat blend from
+  // its fitted inverse u(s) (with du/ds for write()), otherwise by Newton from the
+  // second-order Taylor prediction out of the previous tick's state (eq. 4 in arc length),
+  // which is close enough that one Newton step usually lands within rounding.
+  void locate_exact(Scalar s) noexcept {
+    const std::size_t i = path_->find_segment(s, segment_);
+    const auto& seg = path_->segment(i);
+    const Scalar local = s - seg.start;
+    if (seg.inverse >= 0) {
+      // The ends exactly, as parameter_at() gives them; the rate there from the polynomial.
+      // rate_ = 0 where the fit's rate is not accurate enough (every float fit).
+      const auto& inverse = path_->inverse(i);
+      const Scalar inside = std::min(std::max(local, Scalar(0)), seg.length);
+      Scalar u;
+      if (inverse.has_rate()) {
+        const auto fitted = inverse.with_rate(inside);
+        u = fitted.u;
+        rate_ = fitted.du_ds;
+      } else {
+        u = inverse(inside);
+        rate_ = 0;
+      }
+      segment_ = i;
+      local_ = local;
+      u_ = local <= Scalar(0) ? Scalar(0) : local >= seg.length ? Scalar(1) : u;
+      return;
+    }
+    rate_ = 0;
+    Scalar guess;
+    if (i == segment_ && speed_ > Scalar(0)) {
+      const Scalar ds = local - local_;
+      guess = u_ + ds / speed_ - ds * ds / Scalar(2) * curl_;
+    } else {
+      guess = seg.length > Scalar(0) ? local / seg.length : Scalar(0);
+    }
+    segment_ = i;
+    local_ = local;
+    u_ = path_->parameter_at(i, local, guess);
+  }
+
+  // Taylor mode: the paper's eq. 5 from the state of the previous tick, with the hand-over of
+  // eq. 11-13 when the step runs past the segment's end.
+  void advance_taylor(const State& prev) noexcept {
+    const Scalar ts = period_;
+    const auto jet = path_->segment(segment_).jet(u_);
+    const Scalar speed = jet.first.norm();
+    if (!(speed > Scalar(0))) return;
+    const Scalar curl = jet.first.dot(jet.second) / (speed * speed * speed * speed);
+    const Scalar next =
+        u_ + prev.v * ts / speed + ts * ts / Scalar(2) * (prev.a / speed - prev.v * prev.v * curl);
+    if (next <= Scalar(1)) {
+      u_ = std::max(next, u_);
+      return;
+    }
+    // Distance this step covers, and the part of it left on the current segment (eq. 12).
+    Scalar distance = prev.v * ts + Scalar(0.5) * prev.a * ts * ts;
+    for (int handover = 0; handover < max_taylor_handovers; ++handover) {
+      distance -= remaining_on_segment(segment_, u_);
+      if (segment_ + 1 >= path_->size()) {
+        u_ = 1;
+        return;
+      }
+      ++segment_;
+      // Eq. 11 (eq. 13 for a line): u at `distance` into the new segment.
+      const auto j0 = path_->segment(segment_).jet(Scalar(0));
+      const Scalar sp0 = j0.first.norm();
+      if (!(sp0 > Scalar(0))) {
+        u_ = 1;
+        continue;
+      }
+      const Scalar c0 = j0.first.dot(j0.second) / (sp0 * sp0 * sp0 * sp0);
+      const Scalar carried = std::max(distance, Scalar(0));
+      u_ = carried / sp0 - carried * carried / Scalar(2) * c0;
+      if (u_ <= Scalar(1)) {
+        u_ = std::max(u_, Scalar(0));
+        return;
+      }
+      u_ = 0;
+    }
+    // More very short segments than the hand-over bound: place the point by arc length.
+    const Scalar s = path_->segment(segment_).start + std::max(distance, Scalar(0));
+    segment_ = path_->find_segment(s, segment_);
+    u_ = path_->parameter_at(segment_, s - path_->segment(segment_).start, Scalar(0));
+  }
+
+  // Eq. 12: the Taylor-consistent distance from u_f to the end of segment i, the root of
+  // (c/2) d^2 - d / |b'| + (1 - u_f) = 0 nearest zero (exact for lines, where c = 0).
+  Scalar remaining_on_segment(std::size_t i, Scalar uf) const noexcept {
+    const auto j = path_->segment(i).jet(uf);
+    const Scalar speed = j.first.norm();
+    const Scalar rest = Scalar(1) - uf;
+    if (!(speed > Scalar(0))) return Scalar(0);
+    const Scalar c = j.first.dot(j.second) / (speed * speed * speed * speed);
+    const Scalar inv = Scalar(1) / speed;
+    const Scalar disc = inv * inv - Scalar(2) * c * rest;
+    // Written to avoid cancellation: d = 2 rest / (1/|b'| + sqrt(1/|b'|^2 - 2 c rest)).
+    if (disc < Scalar(0)) return rest * speed;
+    return Scalar(2) * rest / (inv + std::sqrt(disc));
+  }
+
+  // `st` by value: by reference GCC keeps it in memory and reloads speed and acceleration as
+  // one pair after two single stores, a store-forwarding stall that cost 5 ns a tick.
+  void write(Setpoint& out, std::int64_t k, const State st) noexcept {
+    const auto& seg = path_->segment(segment_);
+    if (seg.kind == SegmentKind::line && mode_ == StepperMode::exact) {
+      // The edge's direction is the tangent and the curvature is zero: no square root needed.
+      speed_ = seg.length;
+      curl_ = 0;
+      out.tick = k;
+      out.t = static_cast<Scalar>(k) * period_;
+      out.segment = segment_;
+      out.u = u_;
+      out.position = (Scalar(1) - u_) * seg.p0 + u_ * seg.p2;
+      out.speed = st.v;
+      out.tangential_acceleration = st.a;
+      out.s = st.s;
+      out.velocity = st.v * seg.direction;
+      out.acceleration = st.a * seg.direction;
+      return;
+    }
+    write_blend(out, k, st);
+  }
+
+  // write() on a blend (or on a line in Taylor mode).
+  void write_blend(Setpoint& out, std::int64_t k, const State st) noexcept {
+    const auto& seg = path_->segment(segment_);
+    out.tick = k;
+    out.t = static_cast<Scalar>(k) * period_;
+    out.segment = segment_;
+    out.u = u_;
+    out.speed = st.v;
+    out.tangential_acceleration = st.a;
+    out.s = mode_ == StepperMode::exact ? st.s : seg.start + path_->arc_length(segment_, u_);
+    if (rate_ > Scalar(0)) {  // exact mode, on a fitted blend whose fit has_rate()
+      // A fitted blend (always a parabola) with an accurate rate r = du/ds = 1/|b'|: the
+      // tangent needs no square root and no division, which waited on each other and were
+      // the slowest part of a tick on a path of flat blends. With tangent b' r and curvature
+      // vector (b'' - (b''.b') r^2 b') r^2, the acceleration is a combination of b' and b''.
+      // A fitted blend's middle control point is 0 (BasicPath fits no other): the point is
+      // v^2 e0 + u^2 e2 about the vertex, and the derivatives the same as Bezier::jet()'s.
+      const Vector e0 = seg.local.control_point(0), e2 = seg.local.control_point(2);
+      const Scalar u = u_, v = Scalar(1) - u;
+      const Vector first = Scalar(2) * (u * e2 - v * e0), second = Scalar(2) * (e0 + e2);
+      const Scalar r = rate_, r2 = r * r, v2r2 = st.v * st.v * r2;
+      out.position = seg.p1 + ((v * v) * e0 + (u * u) * e2);
+      out.velocity = (st.v * r) * first;
+      out.acceleration = (st.a * r - v2r2 * (r2 * second.dot(first))) * first + v2r2 * second;
+      return;
+    }
+    const auto jet = seg.jet(u_);
+    const Scalar speed = jet.first.norm();
+    const Scalar inv = speed > Scalar(0) ? Scalar(1) / speed : Scalar(0);
+    // Kept for the next tick's prediction, |b'| and (b'.b'')/|b'|^4 at u, only where it is
+    // used: a blend whose u comes from Newton.
+    if (mode_ == StepperMode::exact && !path_->has_inverse(segment_)) {
+      speed_ = speed;
+      curl_ = jet.first.dot(jet.second) * (inv * inv) * (inv * inv);
+    }
+    out.position = jet.point;
+    if (speed > Scalar(0)) {
+      const Vector tangent = jet.first * inv;
+      // Curvature vector: the part of b'' normal to the tangent, over |b'|^2.
+      const Vector curvature = (jet.second - jet.second.dot(tangent) * tangent) * (inv * inv);
+      out.velocity = st.v * tangent;
+      out.acceleration = st.a * tangent + st.v * st.v * curvature;
+    } else {
+      out.velocity.setZero();
+      out.acceleration.setZero();
+    }
+  }
+
+  void write_end(Setpoint& out, std::int64_t k) noexcept {
+    segment_ = path_->size() - 1;
+    u_ = 1;
+    out.tick = k;
+    out.t = static_cast<Scalar>(k) * period_;
+    out.s = path_->length();
+    out.speed = 0;
+    out.tangential_acceleration = 0;
+    out.position = path_->end_point();
+    out.velocity.setZero();
+    out.acceleration.setZero();
+    out.segment = segment_;
+    out.u = 1;
+  }
+
+  const Path* path_;
+  StepperMode mode_;
+  TrapezoidProfile<Scalar> profile_;
+  PiecewiseProfile<Scalar> pieces_;
+  bool piecewise_ = false;  // step pieces_, not profile_
+  std::int64_t ticks_ = 0;  // ticks of the time law in use [-]
+  Scalar period_ = 0;       // servo period [s]
+  std::size_t piece_ = 0;   // cursor into pieces_ [-]
+  State previous_{};        // the time law's state at the previous tick (Taylor mode)
+  std::int64_t tick_ = 0;
+  std::size_t segment_ = 0;
+  Scalar u_ = 0;
+  Scalar local_ = 0;  // arc length of u_ from the segment start, exact mode [mm]
+  Scalar speed_ = 0;  // |b'(u_)| [mm]
+  Scalar curl_ = 0;   // (b'.b'') / |b'|^4 at u_ [1/mm^2]
+  Scalar rate_ = 0;   // exact mode: du/ds at u_ on a fitted blend whose fit has_rate(), else 0
+                      // (set by every locate_exact()) [1/mm]
+  bool done_ = false;
+};
+
+// The double-precision stepper.
+using Stepper = BasicStepper<double>;
+
+}  // namespace steadyfeed

@@ -1,0 +1,277 @@
+#pragma once
+// Program planning: the runs of a G-code file (or one point list) in, one record per servo tick
+// out. Each run is built into smoothed paths, stepped from rest to rest and mapped to joint
+// setpoints; time is continuous over the whole program. Planning time: allocates and may throw
+// steadyfeed::Error. Memory grows with the vertices of the run being planned, not with the file.
+//
+// Example:
+//   struct Print : steadyfeed::TickSink {
+//     void on_tick(const steadyfeed::TickRecord& r) override { send(r.joints); }
+//   } sink;
+//   const steadyfeed::Config config = steadyfeed::default_config();
+//   steadyfeed::ProgramPlanner planner(steadyfeed::program_settings(config, "part.gcode"),
+//                                      steadyfeed::make_machine(config.machine), sink);
+//   steadyfeed::GcodeReader reader(steadyfeed::parse_options(config));
+//   reader.read(file, "part.gcode", planner);  // runs are stepped as they arrive
+//   planner.finish();
+//
+// Choices:
+// - Every extrusion and travel run ramps up from rest and down to rest (trapezoid at
+//   planner.acceleration); extrusion cruises at planner.speed, travel at planner.travel_speed.
+//   A run split by near-reversals is several paths, each from rest to rest; s keeps counting.
+// - A blend whose own max constant speed (feasibility.hpp, corner_speeds) is below
+//   min_corner_speed is not blended: the run is split there too, so the tool ramps down to rest
+//   exactly on that vertex and up again, and the speed of each piece is chosen without it. Each
+//   such stop is warned about with its line and position and counted in RunStats::stops and
+//   RunStats::slow_corners.
+// - The first record of every path repeats the rest position of the previous record one servo
+//   period later (a one-tick dwell), so time advances by exactly one period per record.
+// - Retraction and unretraction runs (E only) keep the tool still and move e along a trapezoid
+//   at the programmed feed (capped at planner.travel_speed) and planner.acceleration.
+// - e follows the path: the smoothed arc length is mapped piecewise linearly to polyline arc
+//   length (a blend of size delta at vertex j covers polyline length L_j - delta .. L_j + delta),
+//   and the run's per-vertex E is interpolated over polyline arc length. Deposition per mm is
+//   then constant on ramps as in cruise.
+// - A run whose first point is not where the previous run ended (G28 homing sets the position
+//   without motion) is preceded by a straight travel there, with a warning.
+// - A run that cannot be built (fewer than two distinct points) is skipped with a warning. A
+//   vertex or tick outside the workspace throws Error(workspace) naming the G-code line.
+
+#include <Eigen/Core>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "steadyfeed/core/cartesian.hpp"
+#include "steadyfeed/io/config.hpp"
+#include "steadyfeed/plan/feasibility.hpp"
+#include "steadyfeed/io/gcode.hpp"
+#include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/plan/path_builder.hpp"
+#include "steadyfeed/io/point_list.hpp"
+#include "steadyfeed/plan/run_speed_plan.hpp"
+#include "steadyfeed/core/stepper.hpp"
+
+namespace steadyfeed {
+
+// The machine a program is planned for: one of two kinematics, chosen at run time.
+struct Machine {
+  // Which of the two members is used [-].
+  Kinematics kind = Kinematics::delta;
+  // Linear delta kinematics (kind == delta).
+  LinearDelta delta;
+  // Cartesian kinematics (kind == cartesian).
+  Cartesian cartesian;
+  // Joint speed limit: carriage speed (delta) or tool speed (cartesian) [mm/s].
+  double max_joint_velocity = 300.0;
+  // Joint acceleration limit: carriage (delta) or tool (cartesian) [mm/s^2].
+  double max_joint_acceleration = 3000.0;
+};
+
+// Everything ProgramPlanner needs besides the machine.
+struct ProgramSettings {
+  // Corner blending of every run.
+  PathSettings path;
+  // Extrusion speed of point lists (and of every extrusion move when speed_overrides_feed),
+  // acceleration until an M204 and servo period.
+  MotionSettings motion;
+  // Speed of travel moves before the file sets an F [mm/s].
+  double travel_speed = 150.0;
+  // motion.speed replaces the F of every extrusion move (the user set planner.speed) [-].
+  bool speed_overrides_feed = false;
+  // Stepping method.
+  StepperMode stepper = StepperMode::exact;
+  // Input name used in messages and error locations.
+  std::string file_name;
+  // Throw Error(infeasible) when a tick exceeds a machine limit, instead of a warning.
+  bool strict = false;
+  // A run starting farther than this from the last position gets a travel before it [mm].
+  double gap_distance = 1e-6;
+  // Speed along each path: profile (every limit kept), or one speed per path: fixed (reported
+  // when infeasible) or max_feasible.
+  SpeedPolicy speed_policy = SpeedPolicy::profile;
+  // Blends whose own max constant speed is below this become exact stops: the run is split
+  // there, the tool comes to rest exactly on the vertex, and the pieces' speeds are chosen
+  // without that corner. fixed and max_feasible only; needs feasibility_scan; 0 disables [mm/s].
+  double min_corner_speed = 1.0;
+  // Run the joint-limit scan of feasibility.hpp before stepping each path.
+  bool feasibility_scan = true;
+};
+
+// Library settings from a validated configuration; `file_name` names the input in messages.
+ProgramSettings program_settings(const Config& config, const std::string& file_name);
+// G-code reader settings from a configuration.
+ParseOptions parse_options(const Config& config);
+// The machine of a configuration; throws Error(config) for an impossible delta geometry.
+Machine make_machine(const MachineConfig& config);
+
+// One servo tick of the program: the record that is streamed.
+struct TickRecord {
+  double t = 0;                                        // time since program start [s]
+  double s = 0;                                        // arc length within the run [mm]
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // tool position [mm]
+  double speed = 0;                                    // path speed [mm/s]
+  double requested_speed = 0;  // feed asked for here, before the limits (0 at rest) [mm/s]
+  Eigen::Vector3d joints = Eigen::Vector3d::Zero();              // joint setpoints q [mm]
+  double e = 0;                                                  // extruder position [mm]
+  double e_rate = 0;                                             // de/dt [mm/s]
+  std::uint64_t run = 0;                                         // run index from 0 [-]
+  Eigen::Vector3d joint_velocity = Eigen::Vector3d::Zero();      // qd [mm/s]
+  Eigen::Vector3d joint_acceleration = Eigen::Vector3d::Zero();  // qdd [mm/s^2]
+  RunKind kind = RunKind::travel;                                // what the run does [-]
+};
+
+// Something the planner did that deserves attention.
+struct ProgramWarning {
+  std::size_t line = 0;  // 1-based source line, 0 when not tied to one
+  std::string message;   // what happened
+};
+
+// A place where the profile policy runs below the requested feed because a limit needs it.
+struct SpeedDip {
+  std::size_t line = 0;  // G-code line of the corner or move there (1-based, 0 unknown)
+  double speed = 0;      // the speed the limits allow there [mm/s]
+  double requested = 0;  // the feed asked for [mm/s]
+  std::string limit;     // LimitKind that binds, as spelled in the enum
+  int joint = -1;        // joint of a joint limit, -1 for tool limits [-]
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // where it binds [mm]
+};
+
+// What planning and stepping one run gave.
+struct RunStats {
+  std::uint64_t index = 0;         // run index, as in TickRecord::run [-]
+  RunKind kind = RunKind::travel;  // what the extruder does
+  bool inserted = false;           // a travel the planner added to close a position gap
+  std::size_t first_line = 0;      // source line of the first move (1-based, 0 unknown)
+  std::size_t last_line = 0;       // source line of the last move
+  std::size_t vertices = 0;        // polyline vertices [count]
+  std::size_t paths = 0;           // rest-to-rest paths (split at exact stops) [count]
+  double polyline_length = 0;      // XYZ polyline length [mm]
+  double length = 0;               // smoothed path length (|delta e| for E-only runs) [mm]
+  double speed = 0;                // highest speed asked for (feed) [mm/s]
+  double speed_used = 0;           // lowest cruise speed used over the run's paths [mm/s]
+  double at_feed_length = 0;       // path length run at its requested feed [mm]
+  std::vector<SpeedDip> dips;      // profile policy: where a limit lowered the speed
+  double peak_speed = 0;           // highest path speed reached [mm/s]
+  double start_time = 0;           // time of the first record [s]
+  double duration = 0;             // time from first to last record [s]
+  std::uint64_t ticks = 0;         // records streamed [count]
+  double ripple = 0;               // max |ds/(v Ts) - 1| over cruise ticks [-]
+  std::uint64_t cruise_ticks = 0;  // ticks the ripple was measured over [count]
+  double max_deviation = 0;        // largest corner deviation from its vertex [mm]
+  std::size_t blended = 0;         // corners blended [count]
+  std::size_t capped = 0;          // blends shrunk by the edge cap [count]
+  std::size_t stops = 0;           // exact stops: near-reversals and slow corners [count]
+  Eigen::Vector3d peak_joint_velocity = Eigen::Vector3d::Zero();      // max |qd_i| [mm/s]
+  Eigen::Vector3d peak_joint_acceleration = Eigen::Vector3d::Zero();  // max |qdd_i| [mm/s^2]
+  double peak_velocity_time = 0;           // time of the largest |qd| [s]
+  double peak_acceleration_time = 0;       // time of the largest |qdd| [s]
+  std::uint64_t limit_exceeded_ticks = 0;  // ticks above a joint limit [count]
+  // Feasibility scan (feasibility.hpp), the path with the lowest max constant speed:
+  bool scanned = false;           // a scan was made [-]
+  double max_feasible_speed = 0;  // largest feasible constant speed [mm/s]
+  std::string binding_limit;      // LimitKind that binds it, as spelled in the enum
+  int binding_joint = -1;         // joint of a joint limit, -1 for tool limits [-]
+  std::size_t binding_line = 0;   // source line of the polyline edge or corner there
+  Eigen::Vector3d binding_position = Eigen::Vector3d::Zero();  // where it binds [mm]
+  bool feasible = true;          // every path's speed keeps the scanned limits [-]
+  bool lowered = false;          // max_feasible lowered the speed of a path [-]
+  std::size_t slow_corners = 0;  // blends below min_corner_speed, made exact stops [count]
+};
+
+// Program totals.
+struct ProgramTotals {
+  std::uint64_t runs = 0;                  // runs stepped, inserted travels included [count]
+  std::uint64_t skipped_runs = 0;          // runs that could not be built [count]
+  std::uint64_t ticks = 0;                 // records streamed [count]
+  double length = 0;                       // smoothed XYZ path length [mm]
+  double extrusion_length = 0;             // smoothed XYZ length of extrusion runs [mm]
+  double extrusion_at_feed_length = 0;     // ... of it run at the requested feed [mm]
+  std::uint64_t dips = 0;                  // SpeedDip records over all runs [count]
+  double duration = 0;                     // time of the last record [s]
+  std::uint64_t warnings = 0;              // warnings issued, parser warnings included [count]
+  std::uint64_t limit_exceeded_ticks = 0;  // ticks above a joint limit [count]
+};
+
+// Receives the planner's output. on_tick is called once per servo tick, in time order.
+class TickSink {
+ public:
+  virtual ~TickSink() = default;
+  // One record; the reference is only valid during the call.
+  virtual void on_tick(const TickRecord& record) = 0;
+  // After the last record of a run.
+  virtual void on_run(const RunStats& stats) { (void)stats; }
+  // A warning of the planner or, forwarded, of the G-code reader.
+  virtual void on_warning(const ProgramWarning& warning) { (void)warning; }
+};
+
+// Plans and steps runs as they arrive. It is a RunSink, so GcodeReader can feed it directly.
+class ProgramPlanner final : public RunSink {
+ public:
+  // Throws Error(config) for invalid motion settings. `sink` must outlive the planner.
+  ProgramPlanner(ProgramSettings settings, const Machine& machine, TickSink& sink);
+
+  // Plans and streams one run (RunSink). Throws Error(workspace / input / infeasible).
+  void on_run(Run&& run) override;
+  // Forwards a reader warning to the sink.
+  void on_warning(const Warning& warning) override;
+
+  // Plans a point list as one extrusion run with e = 0 (lines are point-list lines).
+  void plan_points(const std::vector<ListedPoint>& points);
+
+  // Totals so far.
+  const ProgramTotals& totals() const noexcept { return totals_; }
+  // The settings in use.
+  const ProgramSettings& settings() const noexcept { return settings_; }
+
+ private:
+  struct PathMap;
+  void warn(std::size_t line, std::string message);
+  void plan_motion(const Run& run, bool inserted);
+  void plan_extruder(const Run& run);
+  MachineLimits scan_limits() const;
+  // choose_speed() for one path; appends the own speeds of its slow corners to `slow` (vertex
+  // shifted by `offset` to a run vertex).
+  template <typename K>
+  SpeedChoice scan_path(const K& kinematics, const Path& path, std::size_t offset,
+                        const MotionSettings& motion, const Run& run,
+                        std::vector<CornerSpeed>& slow);
+  // Checks a constant-speed choice against the trapezoid actually stepped, ramps included:
+  // fixed reports whether it holds; max_feasible lowers the speed (and, when the ramp alone
+  // breaks a limit, the ramp acceleration) until it does.
+  template <typename K>
+  void confirm_with_ramps(const K& kinematics, const Path& path, const MachineLimits& limits,
+                          const ScanSettings& sampling, double requested,
+                          SpeedChoice& choice) const;
+  // Records a path's speed choice in the stats, reports an infeasible speed; returns the speed.
+  double apply_choice(const SpeedChoice& choice, const PathMap& map, const Run& run,
+                      RunStats& stats);
+  // The requested feed of the move ending at run vertex v [mm/s].
+  double requested_feed(const Run& run, std::size_t v) const;
+  // The tangential acceleration of the move ending at run vertex v [mm/s^2].
+  double requested_acceleration(const Run& run, std::size_t v) const;
+  // The profile policy's plan of one path; adds its dips to `stats`.
+  template <typename K>
+  RunSpeedPlan plan_profile_path(const K& kinematics, const Path& path, std::size_t offset,
+                                 const PathMap& map, const Run& run, RunStats& stats);
+  // Steps a path along the trapezoid of `motion` or, when `plan` is given, its profile.
+  template <typename K>
+  void step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
+                 const RunSpeedPlan* plan, const PathMap& map, const Run& run, double s_offset,
+                 RunStats& stats);
+  void emit(TickRecord& record);
+
+  ProgramSettings settings_;
+  Machine machine_;
+  TickSink* sink_;
+  ProgramTotals totals_;
+  std::uint64_t next_tick_ = 0;  // global index of the next record
+  std::uint64_t next_run_ = 0;   // index of the next run
+  bool started_ = false;         // a record has been streamed
+  Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
+  double last_e_ = 0;
+};
+
+}  // namespace steadyfeed
