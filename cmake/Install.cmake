@@ -1,9 +1,15 @@
 # Installs headers, the io library and an exported package so that consumers can call
-# find_package(steadyfeed CONFIG REQUIRED) and link steadyfeed::steadyfeed.
+# find_package(steadyfeed CONFIG REQUIRED) and link steadyfeed::steadyfeed, or
+# find_package(steadyfeed CONFIG REQUIRED COMPONENTS core) and link steadyfeed::core.
 include(CMakePackageConfigHelpers)
 
 install(DIRECTORY include/steadyfeed DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS steadyfeed steadyfeed_core steadyfeed_io EXPORT steadyfeedTargets
+# Two export sets, so that find_package(steadyfeed COMPONENTS core) loads the core alone.
+install(TARGETS steadyfeed_core EXPORT steadyfeedCoreTargets
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT steadyfeedCoreTargets NAMESPACE steadyfeed::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/steadyfeed)
+install(TARGETS steadyfeed steadyfeed_io EXPORT steadyfeedTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

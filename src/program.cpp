@@ -6,8 +6,10 @@
 #include <limits>
 #include <utility>
 
-#include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/core/interpolator.hpp"
 #include "steadyfeed/io/machine_setup.hpp"
+#include "steadyfeed/plan/checks.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed {
 
@@ -663,8 +665,15 @@ template <typename K>
 void ProgramPlanner::step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
                                const RunSpeedPlan* plan, const PathMap& map, const Run& run,
                                double s_offset, RunStats& stats) {
-  Stepper stepper = plan ? Stepper(path, plan->profile.view(), settings_.stepper)
-                         : Stepper(path, motion, settings_.stepper);
+  if (plan)
+    require_steppable(path, plan->profile.view());
+  else
+    require_steppable(path, motion);
+  using Interpolator = BasicInterpolator<K>;
+  Interpolator interpolator =
+      plan ? Interpolator(path, plan->profile.view(), kinematics, settings_.stepper)
+           : Interpolator(path, motion, kinematics, settings_.stepper);
+  const Stepper& stepper = interpolator.stepper();
   const TrapezoidProfile<double>& profile = stepper.profile();
   const PiecewiseProfile<double> pieces = stepper.planned_profile();
   const bool cruise = profile.reaches_cruise();
@@ -685,26 +694,29 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
   const double vmax = machine_.max_joint_velocity * (1 + 1e-9);
   const double amax = machine_.max_joint_acceleration * (1 + 1e-9);
   const bool delta = machine_.kind == Kinematics::delta;
-  Setpoint sp, prev;
-  JointState js;
+  TickOutput out;
+  const Setpoint& sp = out.tool;
+  const JointState& js = out.joints;
+  Setpoint prev;
   TickRecord record;
   record.run = stats.index;
   record.kind = run.kind;
   bool have_prev = false, have_prev_arc = false;
   double prev_arc = 0;  // path arc length at prev, when have_prev_arc [mm]
-  while (!stepper.done()) {
-    stepper.step(sp);
-    const KinematicsStatus status =
-        kinematics.joint_state(sp.position, sp.velocity, sp.acceleration, js);
+  TickStatus tick = TickStatus::working;
+  while (tick == TickStatus::working) {
+    tick = interpolator.update(out);
     const double l = map.polyline_at(sp.s);
     const std::size_t edge = map.edge_at(l);
-    if (status != KinematicsStatus::ok) {
+    if (tick == TickStatus::outside_workspace) {
+      const KinematicsStatus status = out.workspace.status;
       const std::size_t line = run.vertices[std::min(edge + 1, run.vertices.size() - 1)].line;
       throw Error(ErrorKind::workspace,
                   "the smoothed path leaves the workspace at " + point_text(sp.position) + ": " +
                       to_string(status) + " (" + describe(status) + ")",
                   SourceLocation{settings_.file_name, line, 0, ""});
     }
+    if (is_error(tick)) throw Error(ErrorKind::input, describe(tick));
     record.s = s_offset + sp.s;
     record.position = sp.position;
     record.speed = sp.speed;

@@ -22,6 +22,8 @@ steadyfeed_add_test(test_config SOURCES io/test_config.cpp)
 steadyfeed_add_test(test_machine_import SOURCES io/test_machine_import.cpp)
 steadyfeed_add_test(test_path SOURCES plan/test_path_builder.cpp core/test_huge_pages.cpp)
 steadyfeed_add_test(test_stepper SOURCES core/test_stepper.cpp)
+steadyfeed_add_test(test_interpolator SOURCES core/test_interpolator.cpp
+                                       support/counting_allocator.cpp)
 steadyfeed_add_test(test_degenerate SOURCES plan/test_degenerate.cpp)
 steadyfeed_add_test(test_program SOURCES io/test_program.cpp)
 steadyfeed_add_test(test_speed_plan SOURCES plan/test_speed_plan.cpp)
@@ -66,3 +68,28 @@ add_test(NAME install_and_consume
     -DCXX=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
+
+# The core stands alone: every core header compiles by itself without exceptions or RTTI, with
+# only Eigen and the core folder on the include path (a staged copy of the tree holding nothing
+# else), so a core header that includes a planning or I/O header fails the build.
+set(core_alone_root ${CMAKE_CURRENT_BINARY_DIR}/core_alone/include)
+file(MAKE_DIRECTORY ${core_alone_root}/steadyfeed)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/steadyfeed/core ${core_alone_root}/steadyfeed/core
+     SYMBOLIC)
+file(GLOB core_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/steadyfeed/core/*.hpp)
+set(core_alone_sources)
+foreach(header ${core_headers})
+  get_filename_component(name ${header} NAME_WE)
+  set(source ${CMAKE_CURRENT_BINARY_DIR}/core_alone/${name}.cpp)
+  file(CONFIGURE OUTPUT ${source} CONTENT "#include \"steadyfeed/core/${name}.hpp\"\n")
+  list(APPEND core_alone_sources ${source})
+endforeach()
+add_library(core_headers_alone OBJECT ${core_alone_sources})
+target_include_directories(core_headers_alone PRIVATE ${core_alone_root})
+target_link_libraries(core_headers_alone PRIVATE Eigen3::Eigen)
+target_compile_options(core_headers_alone PRIVATE -fno-exceptions -fno-rtti)
+steadyfeed_set_warnings(core_headers_alone)
+# ... and includes none of the standard headers that bring strings, streams or exceptions.
+add_test(NAME core_headers_include_no_strings
+  COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${PROJECT_SOURCE_DIR}/include/steadyfeed/core
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/core/check_core_includes.cmake)

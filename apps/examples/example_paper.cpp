@@ -30,8 +30,9 @@ double ripple(const Path& path, const MotionSettings& m, StepperMode mode) {
   const auto& profile = stepper.profile();
   Setpoint sp;
   double prev_s = 0, prev_t = -1, worst = 0;
-  while (!stepper.done()) {
-    stepper.step(sp);
+  for (TickStatus status = TickStatus::working; status == TickStatus::working;) {
+    status = stepper.step(sp);
+    if (is_error(status)) return -1;
     const double s = path.segment(sp.segment).start + path.arc_length(sp.segment, sp.u);
     if (prev_t >= profile.cruise_begin() && sp.t <= profile.cruise_end())
       worst = std::fmax(worst, std::fabs((s - prev_s) / (m.speed * m.servo_period) - 1));

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "bench_cases.hpp"
+#include "steadyfeed/plan/checks.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
 #include "stepper_fixtures.hpp"
 

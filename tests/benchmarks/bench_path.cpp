@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bench_cases.hpp"
+#include "steadyfeed/plan/checks.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
 #include "stepper_fixtures.hpp"

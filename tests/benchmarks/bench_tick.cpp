@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "steadyfeed/plan/checks.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
 #include "steadyfeed/core/stepper.hpp"
 #include "stepper_fixtures.hpp"
@@ -20,7 +21,7 @@ using steadyfeed::Path;
 using steadyfeed::Setpoint;
 using steadyfeed::Stepper;
 using steadyfeed::StepperMode;
-using steadyfeed::StepStatus;
+using steadyfeed::TickStatus;
 
 // Servo period 1 ms, speed 20 mm/s, acceleration 500 mm/s^2, as for KDL in bench_kdl.cpp.
 const MotionSettings motion{20.0, 500.0, 1e-3};
@@ -43,7 +44,7 @@ void BM_tick(benchmark::State& state, int which, StepperMode mode) {
   Stepper stepper(path, motion, mode);
   Setpoint sp;
   for (auto _ : state) {
-    if (stepper.step(sp) == StepStatus::finished) stepper.reset();
+    if (stepper.step(sp) == TickStatus::finished) stepper.reset();
     benchmark::DoNotOptimize(sp);
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
@@ -58,7 +59,7 @@ void BM_tick_delta(benchmark::State& state, int which) {
   steadyfeed::JointState js;
   int bad = 0;
   for (auto _ : state) {
-    if (stepper.step(sp) == StepStatus::finished) stepper.reset();
+    if (stepper.step(sp) == TickStatus::finished) stepper.reset();
     bad += delta.joint_state(sp.position + lift, sp.velocity, sp.acceleration, js) !=
            steadyfeed::KinematicsStatus::ok;
     benchmark::DoNotOptimize(js);

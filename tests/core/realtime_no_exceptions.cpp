@@ -6,6 +6,8 @@
 
 #include "steadyfeed/core/arc_length.hpp"
 #include "steadyfeed/core/bezier.hpp"
+#include "steadyfeed/core/cartesian.hpp"
+#include "steadyfeed/core/interpolator.hpp"
 #include "steadyfeed/core/path.hpp"
 #include "steadyfeed/core/rational_bezier.hpp"
 #include "steadyfeed/core/stepper.hpp"
@@ -24,17 +26,31 @@ int main() {
   path.append(Segment<double>::line(Eigen::Vector3d::Zero(), v - din, din));
   path.append(Segment<double>::blend(SegmentKind::parabola, v, -din, dout, 1.0));
   path.append(Segment<double>::line(v + dout, v + 10 * dout, dout));
-  const MotionSettings motion{20.0, 200.0, 1e-3};
-  if (Stepper::stepper_problem(path, motion) != nullptr) return 2;
+  MotionSettings motion;
+  motion.speed = 20.0;          // mm/s
+  motion.acceleration = 200.0;  // mm/s^2
+  motion.servo_period = 1e-3;   // s
+  if (Stepper::check(path, motion) != TickStatus::working) return 2;
+  const Cartesian gantry(Eigen::Vector3d(-100, -100, -100), Eigen::Vector3d(100, 100, 100));
   for (StepperMode mode : {StepperMode::exact, StepperMode::taylor}) {
-    Stepper stepper(path, motion, mode, Stepper::Unchecked{});
-    Setpoint sp;
-    while (!stepper.done()) {
-      stepper.step(sp);
-      if (!sp.position.allFinite() || !sp.acceleration.allFinite()) return 3;
-    }
-    if ((sp.position - path.end_point()).norm() > 1e-9) return 4;
+    Interpolator<Cartesian> interpolator(path, motion, gantry, mode);
+    TickOutput out;
+    TickStatus status;
+    do {
+      status = interpolator.update(out);
+      if (!out.tool.position.allFinite() || !out.joints.acceleration.allFinite()) return 3;
+    } while (status == TickStatus::working);
+    if (status != TickStatus::finished) return 8;
+    if ((out.joints.position - path.end_point()).norm() > 1e-9) return 4;
   }
+  // Bad settings are a status, not an abort: every tick returns it and writes nothing.
+  MotionSettings stopped = motion;
+  stopped.speed = 0;
+  Stepper refused(path, stopped);
+  Setpoint untouched;
+  untouched.s = -1;
+  if (refused.status() != TickStatus::invalid_speed || !refused.done()) return 9;
+  if (refused.step(untouched) != TickStatus::invalid_speed || untouched.s != -1) return 10;
   // The same path along a planned profile (pieces built by hand: up at 200 mm/s^2 to 20 mm/s,
   // cruise, down to rest), the way a planner hands one over.
   const double L = path.length(), up = 20.0 * 20.0 / 400.0;
@@ -44,11 +60,11 @@ int main() {
   const double end = 0.2 + (L - 2 * up) / 20.0;
   const PiecewiseProfile<double> planned(
       pieces, 3, L, static_cast<std::int64_t>(std::ceil(end / 1e-3)), 1e-3, end);
-  if (Stepper::stepper_problem(path, planned) != nullptr) return 5;
+  if (Stepper::check(path, planned) != TickStatus::working) return 5;
   for (StepperMode mode : {StepperMode::exact, StepperMode::taylor}) {
-    Stepper stepper(path, planned, mode, Stepper::Unchecked{});
+    Stepper stepper(path, planned, mode);
     Setpoint sp;
-    while (stepper.step(sp) == StepStatus::working)
+    while (stepper.step(sp) == TickStatus::working)
       if (!sp.position.allFinite() || !(sp.speed <= 20.0 + 1e-9)) return 6;
     if ((sp.position - path.end_point()).norm() > 1e-9) return 7;
   }

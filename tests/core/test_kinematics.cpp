@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "steadyfeed/plan/checks.hpp"
 #include "steadyfeed/core/cartesian.hpp"
 #include "steadyfeed/core/kinematics.hpp"
 #include "steadyfeed/core/linear_delta.hpp"

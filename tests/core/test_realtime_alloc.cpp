@@ -30,14 +30,14 @@ void expect_run_allocates_nothing(const Path& path, StepperMode mode) {
   const long before = fx::allocation_count();
   Eigen::internal::set_is_malloc_allowed(false);
   while (!stepper.done()) {
-    stepper.step(sp);
+    ASSERT_FALSE(is_error(stepper.step(sp)));
     Eigen::Vector3d p = sp.position;
     p.z() += 50;  // into the default delta's workspace
     delta.joint_state(p, sp.velocity, sp.acceleration, joints);
     ++ticks;
   }
   stepper.reset();
-  stepper.step(sp);
+  ASSERT_FALSE(is_error(stepper.step(sp)));
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(fx::allocation_count() - before, 0);
   EXPECT_GT(ticks, 1000);
@@ -75,7 +75,7 @@ TEST(RealTime, PlannedProfileAllocatesNothing) {
     std::int64_t ticks = 0;
     const long before = fx::allocation_count();
     Eigen::internal::set_is_malloc_allowed(false);
-    while (stepper.step(sp) == StepStatus::working) ++ticks;
+    while (stepper.step(sp) == TickStatus::working) ++ticks;
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_EQ(fx::allocation_count() - before, 0);
     EXPECT_GT(ticks, 1000);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <utility>
 
+#include "steadyfeed/plan/checks.hpp"
 #include "stepper_fixtures.hpp"
 
 namespace {
@@ -231,18 +232,61 @@ TEST(Stepper, FittedBlendsKeepTheirVelocityAndAccelerationExact) {
   }
 }
 
-TEST(Stepper, RejectsBadSettings) {
+TEST(Stepper, RefusesBadSettingsWithTheirStatus) {
   const Path path = fx::parabola_path(fx::four_points(), 1.0);
-  for (MotionSettings m :
-       {MotionSettings{0, 100, 1e-3}, MotionSettings{-1, 100, 1e-3}, MotionSettings{10, 0, 1e-3},
-        MotionSettings{10, -5, 1e-3}, MotionSettings{10, 100, 0}, MotionSettings{10, 100, -1e-3},
-        MotionSettings{std::nan(""), 100, 1e-3}}) {
-    EXPECT_THROW(Stepper(path, m, StepperMode::exact), Error);
+  const std::pair<MotionSettings, TickStatus> cases[] = {
+      {MotionSettings{0, 100, 1e-3}, TickStatus::invalid_speed},
+      {MotionSettings{-1, 100, 1e-3}, TickStatus::invalid_speed},
+      {MotionSettings{std::nan(""), 100, 1e-3}, TickStatus::invalid_speed},
+      {MotionSettings{10, 0, 1e-3}, TickStatus::invalid_acceleration},
+      {MotionSettings{10, -5, 1e-3}, TickStatus::invalid_acceleration},
+      {MotionSettings{10, 100, 0}, TickStatus::invalid_servo_period},
+      {MotionSettings{10, 100, -1e-3}, TickStatus::invalid_servo_period},
+      // Positive but absurd: the tick count would overflow (found by fuzz_path).
+      {MotionSettings{4.9e-324, 100, 1e-3}, TickStatus::too_many_ticks},
+      {MotionSettings{10, 100, 1e-300}, TickStatus::too_many_ticks},
+  };
+  for (const auto& [m, expected] : cases) {
+    EXPECT_EQ(Stepper::check(path, m), expected) << m.speed << " " << m.servo_period;
+    Stepper stepper(path, m);
+    EXPECT_EQ(stepper.status(), expected);
+    EXPECT_TRUE(stepper.done());
+    Setpoint sp;
+    sp.s = -1;
+    EXPECT_EQ(stepper.step(sp), expected);
+    EXPECT_EQ(sp.s, -1) << "a refused stepper wrote a setpoint";
+    EXPECT_THROW(require_steppable(path, m), Error);
   }
-  EXPECT_THROW(Stepper(Path(), MotionSettings{}, StepperMode::exact), Error);
-  // Positive but absurd: the tick count would overflow (found by fuzz_path).
-  EXPECT_THROW(Stepper(path, MotionSettings{4.9e-324, 100, 1e-3}, StepperMode::exact), Error);
-  EXPECT_THROW(Stepper(path, MotionSettings{10, 100, 1e-300}, StepperMode::exact), Error);
+  EXPECT_EQ(Stepper::check(Path(), MotionSettings{}), TickStatus::empty_path);
+  EXPECT_THROW(require_steppable(Path(), MotionSettings{}), Error);
+  EXPECT_NO_THROW(require_steppable(path, MotionSettings{}));
+  EXPECT_EQ(Stepper(path, MotionSettings{}).status(), TickStatus::working);
+}
+
+// The status convention: working on every tick but the last, finished on the end point, and
+// finished again (with the end point) on every call after it; reset() starts over.
+TEST(Stepper, StatusIsWorkingUntilTheEndPointThenFinished) {
+  const Path path = fx::parabola_path(fx::four_points(), 1.0);
+  for (StepperMode mode : {StepperMode::exact, StepperMode::taylor}) {
+    Stepper stepper(path, MotionSettings{20, 200, 1e-3}, mode);
+    Setpoint sp;
+    std::int64_t working = 0;
+    TickStatus status;
+    while ((status = stepper.step(sp)) == TickStatus::working) {
+      EXPECT_FALSE(stepper.done());
+      ++working;
+    }
+    EXPECT_EQ(status, TickStatus::finished);
+    EXPECT_EQ(working + 1, stepper.setpoint_count());
+    EXPECT_EQ(sp.position, path.end_point());
+    EXPECT_TRUE(stepper.done());
+    EXPECT_EQ(stepper.step(sp), TickStatus::finished);
+    EXPECT_EQ(sp.position, path.end_point());
+    EXPECT_EQ(sp.speed, 0.0);
+    stepper.reset();
+    EXPECT_EQ(stepper.step(sp), TickStatus::working);
+    EXPECT_EQ(sp.position, path.start_point());
+  }
 }
 
 TEST(Stepper, FloatInstantiationRuns) {
@@ -254,7 +298,7 @@ TEST(Stepper, FloatInstantiationRuns) {
   std::int64_t k = 0;
   const auto& prof = stepper.profile();
   while (!stepper.done()) {
-    stepper.step(sp);
+    ASSERT_FALSE(is_error(stepper.step(sp)));
     ASSERT_TRUE(sp.position.allFinite());
     if (k > 0 && prev.t >= prof.cruise_begin() && sp.t <= prof.cruise_end() &&
         prev.segment == sp.segment && path.segment(sp.segment).kind == SegmentKind::line) {
@@ -281,7 +325,7 @@ TEST(Stepper, FloatFittedBlendsKeepFloatAccuracy) {
     std::size_t checked = 0;
     double worst_v = 0, worst_a = 0;
     while (!stepper.done()) {
-      stepper.step(sp);
+      ASSERT_FALSE(is_error(stepper.step(sp)));
       if (!path.has_inverse(sp.segment)) continue;
       const auto [velocity, acceleration] = blend_motion(path.segment(sp.segment), sp);
       worst_v = std::max(worst_v,
@@ -332,7 +376,7 @@ TEST(Stepper, NoDriftOverOneHour) {
     double worst = 0;
     std::int64_t k = 0;
     while (!stepper.done()) {
-      stepper.step(sp);
+      ASSERT_FALSE(is_error(stepper.step(sp)));
       const auto& seg = path.segment(sp.segment);
       long double s_geom;
       if (seg.kind == SegmentKind::line) {

@@ -31,11 +31,11 @@
 
 #include <Eigen/Core>
 
-#include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/core/motion_profile.hpp"
 #include "steadyfeed/core/path.hpp"
-#include "steadyfeed/plan/path_builder.hpp"
 #include "steadyfeed/core/stepper.hpp"
+#include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/plan/path_builder.hpp"
 
 namespace {
 
@@ -159,13 +159,18 @@ bool finite(const steadyfeed::Setpoint& sp) {
 // Steps one run to the end and checks every setpoint.
 void step_run(const Path& path, const steadyfeed::MotionSettings& motion,
               steadyfeed::StepperMode mode, std::int64_t& budget) {
-  std::int64_t count = 0;
-  try {
-    steadyfeed::Stepper probe(path, motion, mode);
-    count = probe.setpoint_count();
-  } catch (const steadyfeed::Error&) {
-    return;  // rejected cleanly
+  const steadyfeed::Stepper probe(path, motion, mode);
+  if (steadyfeed::is_error(probe.status())) {
+    // Rejected cleanly: then every tick must say so and write nothing.
+    steadyfeed::Setpoint untouched;
+    untouched.s = -1;
+    require(probe.done(), "done() is false for a refused run");
+    require(steadyfeed::Stepper(path, motion, mode).step(untouched) == probe.status() &&
+                untouched.s == -1,
+            "a refused run's step() wrote a setpoint or changed its status");
+    return;
   }
+  const std::int64_t count = probe.setpoint_count();
   const double length = path.length();
   if (count < 2)
     finding("setpoint_count() = " + std::to_string(count) + " < 2 for a run of length " +
@@ -180,7 +185,7 @@ void step_run(const Path& path, const steadyfeed::MotionSettings& motion,
   steadyfeed::Setpoint sp;
   for (std::int64_t k = 0; k < count; ++k) {
     require(!stepper.done(), "done() before the last setpoint");
-    const steadyfeed::StepStatus status = stepper.step(sp);
+    const steadyfeed::TickStatus status = stepper.step(sp);
     require(finite(sp), "a setpoint field is NaN or infinite");
     require(sp.speed >= 0, "negative path speed");
     require(sp.speed <= cruise * (1 + speed_slack), "path speed above the cruise speed");
@@ -188,9 +193,9 @@ void step_run(const Path& path, const steadyfeed::MotionSettings& motion,
     require(sp.u >= 0 && sp.u <= 1, "setpoint parameter outside [0, 1]");
     require(sp.tick == k, "setpoint tick is not the call count");
     if (k + 1 < count) {
-      require(status == steadyfeed::StepStatus::working, "finished before setpoint_count()");
+      require(status == steadyfeed::TickStatus::working, "finished before setpoint_count()");
     } else {
-      require(status == steadyfeed::StepStatus::finished, "not finished at setpoint_count()");
+      require(status == steadyfeed::TickStatus::finished, "not finished at setpoint_count()");
       require(sp.position == path.end_point(), "last setpoint is not the path end point exactly");
       require(sp.speed == 0, "last setpoint speed is not zero");
       require(sp.velocity.isZero(0), "last setpoint velocity is not zero");
@@ -299,16 +304,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   check_paths(set, points, settings);
 
   std::int64_t budget = tick_budget;
-  try {
-    for (const Path& path : set.runs) {
-      step_run(path, motion, steadyfeed::StepperMode::exact, budget);
-      step_run(path, motion, steadyfeed::StepperMode::taylor, budget);
-    }
-  } catch (const steadyfeed::Error&) {
-    // A second construction may not throw once the first did not; step_run returns on the first.
-    finding("Stepper construction threw the second time only");
-  } catch (const std::exception& e) {
-    finding(std::string("Stepper threw a non-Error exception: ") + e.what());
+  for (const Path& path : set.runs) {
+    step_run(path, motion, steadyfeed::StepperMode::exact, budget);
+    step_run(path, motion, steadyfeed::StepperMode::taylor, budget);
   }
   return 0;
 }

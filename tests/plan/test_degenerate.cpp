@@ -22,7 +22,7 @@ void expect_steps_cleanly(const PathSet& set, const MotionSettings& m) {
       std::int64_t k = 0;
       bool first = true;
       while (!stepper.done()) {
-        stepper.step(sp);
+        ASSERT_FALSE(is_error(stepper.step(sp)));
         ASSERT_TRUE(sp.position.allFinite() && sp.velocity.allFinite() &&
                     sp.acceleration.allFinite() && std::isfinite(sp.s));
         ASSERT_LE(sp.speed, m.speed * (1 + 1e-9));
@@ -134,9 +134,9 @@ TEST(Degenerate, RationalWeightZeroAndHuge) {
 TEST(Degenerate, NonPositiveSettingsAreRejected) {
   const PathSet set = build_paths(test::four_points(), PathSettings{});
   for (double bad : {0.0, -1.0}) {
-    EXPECT_THROW(Stepper(set.runs[0], {bad, 100, 1e-3}, StepperMode::exact), Error);
-    EXPECT_THROW(Stepper(set.runs[0], {10, bad, 1e-3}, StepperMode::exact), Error);
-    EXPECT_THROW(Stepper(set.runs[0], {10, 100, bad}, StepperMode::exact), Error);
+    EXPECT_EQ(Stepper(set.runs[0], {bad, 100, 1e-3}).status(), TickStatus::invalid_speed);
+    EXPECT_EQ(Stepper(set.runs[0], {10, bad, 1e-3}).status(), TickStatus::invalid_acceleration);
+    EXPECT_EQ(Stepper(set.runs[0], {10, 100, bad}).status(), TickStatus::invalid_servo_period);
     EXPECT_THROW(
         build_paths(test::four_points(), blend(BlendShape::parabola, BlendSizing::delta, bad)),
         Error);

@@ -91,8 +91,8 @@ TEST(PiecewiseProfile, Fenceposts) {
     EXPECT_NEAR(a.v0 + a.a0 * tau, p.pieces[i + 1].v0, 1e-9) << i;
     EXPECT_NEAR(a.s0 + a.v0 * tau + a.a0 * tau * tau / 2, p.pieces[i + 1].s0, 1e-9) << i;
   }
-  EXPECT_EQ(profile_problem(view), nullptr);
-  EXPECT_NE(profile_problem(PiecewiseProfile<double>()), nullptr);
+  EXPECT_EQ(profile_check(view), TickStatus::working);
+  EXPECT_EQ(profile_check(PiecewiseProfile<double>()), TickStatus::profile_empty);
 }
 
 // A tick that crosses far more pieces than the cursor's linear scan: the binary search must
@@ -208,7 +208,7 @@ TEST(SpeedPlan, RightAngleCornerDipsToItsClosedFormSpeed) {
   Setpoint sp, prev;
   std::size_t blend_ticks = 0;
   bool first = true;
-  while (stepper.step(sp) == StepStatus::working) {
+  while (stepper.step(sp) == TickStatus::working) {
     if (!first && sp.segment == 1 && prev.segment == 1) {
       ++blend_ticks;
       EXPECT_NEAR(sp.speed, vc, 1e-9 * vc);
@@ -224,11 +224,11 @@ TEST(SpeedPlan, RightAngleCornerDipsToItsClosedFormSpeed) {
   Setpoint e, t;
   double worst = 0;
   for (;;) {
-    const StepStatus se = exact.step(e), st2 = taylor.step(t);
+    const TickStatus se = exact.step(e), st2 = taylor.step(t);
     ASSERT_EQ(se, st2);
     ASSERT_EQ(e.speed, t.speed);
     worst = std::max(worst, (e.position - t.position).norm());
-    if (se == StepStatus::finished) break;
+    if (se == TickStatus::finished) break;
   }
   EXPECT_LT(worst, 1e-3);
   EXPECT_EQ(t.position, path.end_point());
@@ -243,11 +243,11 @@ double measured_ratio(const Path& path, const K& kin, const PlannedProfile& prof
   Setpoint sp;
   JointState js;
   for (;;) {
-    const StepStatus status = stepper.step(sp);
+    const TickStatus status = stepper.step(sp);
     EXPECT_EQ(kin.joint_state(sp.position, sp.velocity, sp.acceleration, js), KinematicsStatus::ok);
     q.push_back(js.position);
     speed_ratio = std::max(speed_ratio, sp.speed / lim.max_speed);
-    if (status == StepStatus::finished) break;
+    if (status == TickStatus::finished) break;
   }
   double worst = 0;
   for (std::size_t k = 1; k + 1 < q.size(); ++k) {
@@ -307,7 +307,7 @@ void random_runs(const K& kin, bool delta, unsigned seed) {
     Setpoint sp, prev;
     bool started = false;
     std::size_t stretch = 0;
-    while (stepper.step(sp) == StepStatus::working) {
+    while (stepper.step(sp) == TickStatus::working) {
       stretch = detail::stretch_at(plan.begin, sp.s, stretch);
       EXPECT_LE(sp.speed, plan.requested[stretch] * (1 + 1e-9));
       if (started && sp.tangential_acceleration == 0 && prev.tangential_acceleration == 0 &&

@@ -99,8 +99,9 @@ inline std::vector<Setpoint> run_all(const Path& path, const MotionSettings& m, 
   std::vector<Setpoint> out;
   out.reserve(static_cast<std::size_t>(stepper.setpoint_count()));
   Setpoint sp;
-  while (!stepper.done()) {
-    stepper.step(sp);
+  for (TickStatus status = TickStatus::working; status == TickStatus::working;) {
+    status = stepper.step(sp);
+    if (is_error(status)) break;
     out.push_back(sp);
   }
   return out;

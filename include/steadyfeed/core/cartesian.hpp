@@ -4,10 +4,8 @@
 
 #include <Eigen/Core>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
-#include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/core/kinematics.hpp"
 
 namespace steadyfeed {
@@ -28,7 +26,7 @@ class Cartesian {
   Cartesian() noexcept
       : lower_(Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity())),
         upper_(Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity())) {}
-  // Travel limits per axis [mm]; trusts lower <= upper (use make_cartesian to check).
+  // Travel limits per axis [mm]; trusts lower <= upper (plan/checks.hpp has make_cartesian, which checks).
   Cartesian(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper) noexcept
       : lower_(lower), upper_(upper) {}
 
@@ -102,21 +100,5 @@ class Cartesian {
   Eigen::Vector3d lower_, upper_;
 };
 
-#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
-// Planning-time factory: throws Error(ErrorKind::config) if a limit is NaN or lower > upper.
-inline Cartesian make_cartesian(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper) {
-  static const char* const axis[3] = {"X", "Y", "Z"};
-  for (int i = 0; i < 3; ++i) {
-    if (!(lower(i) <= upper(i))) {
-      char message[160];
-      std::snprintf(message, sizeof message,
-                    "cartesian: axis %s lower limit (%g mm) must not exceed upper limit (%g mm)",
-                    axis[i], lower(i), upper(i));
-      throw Error(ErrorKind::config, message);
-    }
-  }
-  return Cartesian(lower, upper);
-}
-#endif
 
 }  // namespace steadyfeed

@@ -28,26 +28,22 @@
 
 #include <Eigen/Core>
 #include <cstddef>
-#include <cstdio>
-#include <string>
 #include <type_traits>
 #include <utility>
 
-#include "steadyfeed/plan/error.hpp"
-
 namespace steadyfeed {
 
-// Outcome of a kinematics call; ok is zero so that a status can be tested like an error code.
-enum class KinematicsStatus {
-  ok = 0,                // the point is inside the workspace
-  arm_unreachable,       // L_i^2 - dx_i^2 - dy_i^2 <= 0: the arm cannot reach the point
-  arm_too_flat,          // arm closer to horizontal than the minimum arm angle
-  carriage_below_min,    // carriage (joint) below its lower travel limit
-  carriage_above_max,    // carriage (joint) above its upper travel limit
-  no_solution,           // forward: the joint values match no effector position
-  outside_print_radius,  // tool farther from the centre than the print radius (or its taper)
-  z_below_min,           // tool below the lowest allowed z
-  z_above_max,           // tool above the highest allowed z (the endstops)
+// Outcome of a kinematics call, in the convention of TickStatus: ok is zero, errors negative.
+enum class KinematicsStatus : int {
+  ok = 0,                     // the point is inside the workspace
+  arm_unreachable = -1,       // L_i^2 - dx_i^2 - dy_i^2 <= 0: the arm cannot reach the point
+  arm_too_flat = -2,          // arm closer to horizontal than the minimum arm angle
+  carriage_below_min = -3,    // carriage (joint) below its lower travel limit
+  carriage_above_max = -4,    // carriage (joint) above its upper travel limit
+  no_solution = -5,           // forward: the joint values match no effector position
+  outside_print_radius = -6,  // tool farther from the centre than the print radius (or taper)
+  z_below_min = -7,           // tool below the lowest allowed z
+  z_above_max = -8,           // tool above the highest allowed z (the endstops)
 };
 
 // Identifier of a status, as spelled in the enum, for logs and tests; never null.
@@ -107,11 +103,17 @@ struct WorkspaceCheck {
 };
 
 // Joint values of one servo tick, caller-owned so that the per-tick call needs no allocation.
-struct JointState {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();      // q [mm]
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // qd [mm/s]
-  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  // qdd [mm/s^2]
+// Templated on the scalar like BasicSetpoint; kinematics compute in double.
+template <typename Scalar = double>
+struct BasicJointState {
+  using Vector = Eigen::Matrix<Scalar, 3, 1>;
+  Vector position = Vector::Zero();      // q [mm]
+  Vector velocity = Vector::Zero();      // qd [mm/s]
+  Vector acceleration = Vector::Zero();  // qdd [mm/s^2]
 };
+
+// The double-precision joint state, the one kinematics write.
+using JointState = BasicJointState<double>;
 
 namespace detail {
 
@@ -153,26 +155,5 @@ struct is_kinematics<
 // True if K has the members listed at the top of this file, with a noexcept per-tick call.
 template <typename K>
 inline constexpr bool is_kinematics_v = detail::is_kinematics<K>::value;
-
-#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
-// Planning-time check of one path point: throws Error(ErrorKind::workspace) naming the point by
-// index and coordinates [mm], the failed limit and the joint, so the user can find it.
-//
-//   for (std::size_t i = 0; i < points.size(); ++i) check_workspace(delta, points[i], i);
-template <typename Kinematics>
-void check_workspace(const Kinematics& kinematics, const Eigen::Vector3d& point,
-                     std::size_t index) {
-  static_assert(is_kinematics_v<Kinematics>, "check_workspace needs a kinematics type");
-  const WorkspaceCheck check = kinematics.workspace(point);
-  if (check.status == KinematicsStatus::ok) return;
-  char where[160];
-  std::snprintf(where, sizeof where, "point %zu at (%.6g, %.6g, %.6g) mm", index, point.x(),
-                point.y(), point.z());
-  throw Error(ErrorKind::workspace, std::string(where) +
-                                        " is outside the workspace: " + to_string(check.status) +
-                                        " at " + Kinematics::joint_name(check.joint) + " (" +
-                                        describe(check.status) + ")");
-}
-#endif
 
 }  // namespace steadyfeed

@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <limits>
 
-#include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/core/kinematics.hpp"
 
 namespace steadyfeed {
@@ -146,18 +145,11 @@ inline bool geometry_problem(const LinearDeltaGeometry& g, char* message,
   return false;
 }
 
-#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
-// Planning-time validation: throws Error(ErrorKind::config) with a message naming the bad value.
-inline void validate(const LinearDeltaGeometry& geometry) {
-  char message[320];
-  if (geometry_problem(geometry, message, sizeof message)) throw Error(ErrorKind::config, message);
-}
-#endif
 
 // Linear delta kinematics over a validated geometry. Joints are carriage heights q_i [mm], towers
 // A, B, C in the order of LinearDeltaGeometry. All members are noexcept and allocation-free.
 //
-//   const LinearDelta delta = make_linear_delta(geometry);  // throws on a bad geometry
+//   const LinearDelta delta(geometry);  // after geometry_problem(), or plan/make_linear_delta
 //   JointState js;
 //   if (delta.joint_state(p, v, a, js) != KinematicsStatus::ok) { /* stop the machine */ }
 class LinearDelta {
@@ -167,7 +159,8 @@ class LinearDelta {
   // as too flat even with a zero minimum arm angle [mm].
   static constexpr double height_floor = 1e-3;
 
-  // Trusts the geometry: call validate() first, or use make_linear_delta().
+  // Trusts the geometry: check geometry_problem() first, or use make_linear_delta()
+  // (plan/checks.hpp), which throws.
   explicit LinearDelta(const LinearDeltaGeometry& geometry = {}) noexcept : geometry_(geometry) {
     const detail::DeltaTowers t = detail::delta_towers(geometry);
     const double sin_min = std::sin(geometry.min_arm_angle * 3.14159265358979323846 / 180.0);
@@ -379,12 +372,5 @@ class LinearDelta {
   Eigen::Array4d lanes_x_, lanes_y_, lanes_arm2_, lanes_min_h2_, lanes_offset_;
 };
 
-#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
-// Planning-time factory: validates, then builds; throws Error(ErrorKind::config).
-inline LinearDelta make_linear_delta(const LinearDeltaGeometry& geometry) {
-  validate(geometry);
-  return LinearDelta(geometry);
-}
-#endif
 
 }  // namespace steadyfeed

@@ -4,9 +4,8 @@
 
 #include <cmath>
 #include <cstdint>
-#include <string>
 
-#include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/core/tick_status.hpp"
 
 namespace steadyfeed {
 
@@ -17,27 +16,16 @@ struct MotionSettings {
   double servo_period = 1e-3;   // time between setpoints Ts [s], > 0
 };
 
-// The first setting that is not a positive finite number, as a message; null when all are
-// valid. noexcept, for firmware built without exceptions.
-inline const char* motion_problem(const MotionSettings& m) noexcept {
-  if (!(std::isfinite(m.speed) && m.speed > 0)) return "speed must be a positive number of mm/s";
+// The first setting that is not a positive finite number as a negative status, or
+// TickStatus::working when all are valid. noexcept, for firmware built without exceptions.
+inline TickStatus motion_check(const MotionSettings& m) noexcept {
+  if (!(std::isfinite(m.speed) && m.speed > 0)) return TickStatus::invalid_speed;
   if (!(std::isfinite(m.acceleration) && m.acceleration > 0))
-    return "acceleration must be a positive number of mm/s^2";
+    return TickStatus::invalid_acceleration;
   if (!(std::isfinite(m.servo_period) && m.servo_period > 0))
-    return "servo period must be a positive number of s";
-  return nullptr;
+    return TickStatus::invalid_servo_period;
+  return TickStatus::working;
 }
-
-#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
-// Throws Error(config) naming the first setting that is not a positive finite number, with the
-// value found.
-inline void validate(const MotionSettings& m) {
-  if (const char* problem = motion_problem(m))
-    throw Error(ErrorKind::config, std::string(problem) + " (got speed " + std::to_string(m.speed) +
-                                       ", acceleration " + std::to_string(m.acceleration) +
-                                       ", servo period " + std::to_string(m.servo_period) + ")");
-}
-#endif
 
 namespace detail {
 

@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "steadyfeed/core/motion_profile.hpp"
+#include "steadyfeed/core/tick_status.hpp"
 
 namespace steadyfeed {
 
@@ -101,28 +102,27 @@ class PiecewiseProfile {
   Scalar end_time_ = 0;
 };
 
-// Why a profile cannot be stepped, or null when it can. noexcept.
+// Why a profile cannot be stepped (a negative status), or TickStatus::working when it can.
 template <typename Scalar>
-const char* profile_problem(const PiecewiseProfile<Scalar>& profile) noexcept {
-  if (profile.empty()) return "the speed profile has no pieces";
+TickStatus profile_check(const PiecewiseProfile<Scalar>& profile) noexcept {
+  if (profile.empty()) return TickStatus::profile_empty;
   if (!(profile.period() > Scalar(0)) || !std::isfinite(static_cast<double>(profile.period())))
-    return "servo period must be a positive number of s";
+    return TickStatus::invalid_servo_period;
   if (!(profile.ticks() >= 1) || !(static_cast<double>(profile.ticks()) < 1e12))
-    return "the speed profile must take between 1 and 1e12 servo ticks";
+    return TickStatus::profile_tick_count;
   if (!(profile.length() > Scalar(0)) || !std::isfinite(static_cast<double>(profile.length())))
-    return "the speed profile's length must be a positive number of mm";
-  if (profile.piece(0).t0 != Scalar(0)) return "the speed profile must start at t = 0";
+    return TickStatus::profile_no_length;
+  if (profile.piece(0).t0 != Scalar(0)) return TickStatus::profile_not_from_zero;
   if (!(profile.end_time() <= profile.duration() && profile.end_time() > Scalar(0)))
-    return "the speed profile must come to rest within its ticks";
+    return TickStatus::profile_not_at_rest;
   for (std::size_t i = 0; i < profile.size(); ++i) {
     const auto& p = profile.piece(i);
     if (!(std::isfinite(static_cast<double>(p.s0)) && std::isfinite(static_cast<double>(p.v0)) &&
           std::isfinite(static_cast<double>(p.a0)) && std::isfinite(static_cast<double>(p.j))))
-      return "the speed profile has a piece that is not finite";
-    if (i > 0 && !(p.t0 >= profile.piece(i - 1).t0))
-      return "the speed profile's pieces are not in time order";
+      return TickStatus::profile_not_finite;
+    if (i > 0 && !(p.t0 >= profile.piece(i - 1).t0)) return TickStatus::profile_out_of_order;
   }
-  return nullptr;
+  return TickStatus::working;
 }
 
 }  // namespace steadyfeed

@@ -20,12 +20,6 @@ enum class StepperMode : std::uint8_t {
   exact,   // u from the arc length s(t) of the profile: fitted inverse or safeguarded Newton
 };
 
-// What step() reports (0 working, 1 finished, as Ruckig numbers its results).
-enum class StepStatus : int {
-  working = 0,   // a setpoint was written and more follow
-  finished = 1,  // the setpoint written is the last one: the end point at rest
-};
-
 // One servo tick's output.
 template <typename Scalar = double>
 struct BasicSetpoint {
@@ -45,18 +39,25 @@ struct BasicSetpoint {
 // The double-precision setpoint.
 using Setpoint = BasicSetpoint<double>;
 
-// Steps one run of a path from rest to rest. Construction validates and may throw; step() is
-// noexcept, allocates nothing, does no I/O, and its work is bounded by a constant: at most
-// Path::linear_scan + 64 segment comparisons to find the segment (binary search beyond a few
-// segments, however short they are) and Path::max_newton_steps arc-length evaluations. The
-// path must outlive the stepper.
+// Steps one run of a path from rest to rest, one call per servo tick. Construction is noexcept
+// and checks its input once (status() says what it found); step() is noexcept, allocates
+// nothing, does no I/O, and its work is bounded by a constant: at most Path::linear_scan + 64
+// segment comparisons to find the segment (binary search beyond a few segments, however short
+// they are) and Path::max_newton_steps arc-length evaluations. The path (and a planned
+// profile's pieces) must outlive the stepper. Interpolator (interpolator.hpp) adds the joints.
 //
-//   Stepper stepper(path, {20.0, 100.0, 1e-3}, StepperMode::exact);
+//   MotionSettings motion;
+//   motion.speed = 20.0;          // mm/s
+//   motion.acceleration = 100.0;  // mm/s^2
+//   motion.servo_period = 1e-3;   // s
+//   Stepper stepper(path, motion);
 //   Setpoint sp;
-//   while (!stepper.done()) {
-//     stepper.step(sp);
+//   TickStatus status;
+//   do {
+//     status = stepper.step(sp);
+//     if (is_error(status)) break;  // describe(status) says why
 //     send_to_drive(sp.position);
-//   }
+//   } while (status == TickStatus::working);
 template <typename Scalar = double>
 class BasicStepper {
  public:
@@ -68,91 +69,77 @@ class BasicStepper {
   // Segments the Taylor hand-over crosses in one tick before it falls back to a search.
   static constexpr int max_taylor_handovers = 16;
 
-  // Tag for the constructor that trusts its input (see stepper_problem()).
-  struct Unchecked {};
-
-  // Why a path and settings cannot be stepped, or null when they can. noexcept, for firmware
-  // built without exceptions, which then uses the Unchecked constructor.
-  static const char* stepper_problem(const Path& path, const MotionSettings& motion) noexcept {
-    if (const char* problem = motion_problem(motion)) return problem;
-    if (path.empty() || !(path.length() > Scalar(0))) return "cannot step an empty path";
-    if (!std::isfinite(static_cast<double>(path.length()))) return "path length is not finite";
+  // Whether a path can be stepped with a trapezoid of these settings: TickStatus::working, or
+  // the negative status of the first problem found. noexcept.
+  static TickStatus check(const Path& path, const MotionSettings& motion) noexcept {
+    const TickStatus settings = motion_check(motion);
+    if (is_error(settings)) return settings;
+    if (const TickStatus p = path_check(path); is_error(p)) return p;
     // The tick counter is 64-bit; a run longer than max_ticks (31 years at 1 ms) is a mistake in
     // the settings (a speed of 1e-300 mm/s, say), not a run.
     const double ticks = (static_cast<double>(path.length()) / motion.speed +
                           2 * motion.speed / motion.acceleration) /
                          motion.servo_period;
-    if (!(ticks < max_ticks)) return "the run would take more than 1e12 servo ticks";
-    return nullptr;
+    if (!(ticks < max_ticks)) return TickStatus::too_many_ticks;
+    return TickStatus::working;
   }
 
-  // Why a path and a planned profile cannot be stepped together, or null when they can.
-  static const char* stepper_problem(const Path& path,
-                                     const PiecewiseProfile<Scalar>& profile) noexcept {
-    if (path.empty() || !(path.length() > Scalar(0))) return "cannot step an empty path";
-    if (const char* problem = profile_problem(profile)) return problem;
+  // Whether a path can be stepped along a planned profile: TickStatus::working, or why not.
+  static TickStatus check(const Path& path, const PiecewiseProfile<Scalar>& profile) noexcept {
+    if (const TickStatus p = path_check(path); is_error(p)) return p;
+    if (const TickStatus p = profile_check(profile); is_error(p)) return p;
     const Scalar gap = std::fabs(profile.length() - path.length());
     if (!(gap <= Scalar(1e-9) * std::max(path.length(), Scalar(1))))
-      return "the speed profile's length is not the path's";
-    return nullptr;
+      return TickStatus::profile_length_mismatch;
+    return TickStatus::working;
   }
 
-  // For input that stepper_problem() accepted. noexcept; allocates nothing.
-  BasicStepper(const Path& path, const MotionSettings& motion, StepperMode mode, Unchecked) noexcept
-      : path_(&path),
-        mode_(mode),
-        profile_(path.length(), motion),
-        ticks_(profile_.ticks()),
-        period_(profile_.period()) {
-    reset();
+  // Steps `path` with the trapezoid of `motion`. noexcept; allocates nothing. When
+  // check(path, motion) fails, status() and every step() return that error and write nothing.
+  BasicStepper(const Path& path, const MotionSettings& motion,
+               StepperMode mode = StepperMode::exact) noexcept
+      : path_(&path), mode_(mode), status_(check(path, motion)) {
+    if (!is_error(status_)) profile_ = TrapezoidProfile<Scalar>(path.length(), motion);
+    start(profile_.ticks(), profile_.period());
   }
 
-  // Steps `path` along a planned profile (feed_planner.hpp), whose pieces must outlive the
-  // stepper, for input that stepper_problem(path, profile) accepted. noexcept.
-  BasicStepper(const Path& path, const PiecewiseProfile<Scalar>& profile, StepperMode mode,
-               Unchecked) noexcept
-      : path_(&path),
-        mode_(mode),
-        pieces_(profile),
-        piecewise_(true),
-        ticks_(profile.ticks()),
-        period_(profile.period()) {
-    reset();
+  // Steps `path` along a planned profile (plan/feed_planner.hpp), whose pieces must outlive the
+  // stepper. noexcept. When check(path, profile) fails, step() returns that error.
+  BasicStepper(const Path& path, const PiecewiseProfile<Scalar>& profile,
+               StepperMode mode = StepperMode::exact) noexcept
+      : path_(&path), mode_(mode), status_(check(path, profile)) {
+    if (!is_error(status_)) {
+      pieces_ = profile;
+      piecewise_ = true;
+    }
+    start(pieces_.ticks(), pieces_.period());
   }
-
-#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
-  // Throws Error(config) for non-positive settings and Error(input) for an empty path.
-  BasicStepper(const Path& path, const MotionSettings& motion, StepperMode mode)
-      : BasicStepper(path, checked(path, motion), mode, Unchecked{}) {}
-
-  // Throws Error(input) naming what stepper_problem(path, profile) found.
-  BasicStepper(const Path& path, const PiecewiseProfile<Scalar>& profile, StepperMode mode)
-      : BasicStepper(path, checked(path, profile), mode, Unchecked{}) {}
-#endif
 
   // Back to the start of the run.
   void reset() noexcept {
     tick_ = 0;
     segment_ = 0;
     u_ = 0;
-    local_ = 0;
-    speed_ = 0;
-    curl_ = 0;
-    rate_ = 0;
+    s_in_segment_ = 0;
+    ds_du_ = 0;
+    minus_d2u_ds2_ = 0;
+    fitted_du_ds_ = 0;
     piece_ = 0;
     previous_ = {};
     done_ = false;
   }
 
-  // Writes the setpoint of the next tick into `out`. The first call gives the start point at
-  // t = 0; the call that returns finished gives the end point exactly, at rest. Calls after
-  // that repeat the end point.
-  StepStatus step(Setpoint& out) noexcept {
+  // Writes the setpoint of the next tick into `out` and says whether more follow. The first call
+  // gives the start point at t = 0; the call that returns finished gives the end point exactly,
+  // at rest. Calls after that repeat the end point. A stepper whose construction check failed
+  // returns that (negative) status and leaves `out` alone.
+  [[nodiscard]] TickStatus step(Setpoint& out) noexcept {
+    if (__builtin_expect(is_error(status_), 0)) return status_;
     const std::int64_t k = std::min(tick_, ticks_);
     if (k >= ticks_) {
       write_end(out, k);
       done_ = true;
-      return StepStatus::finished;
+      return TickStatus::finished;
     }
     const State state = state_at(k);
     if (mode_ == StepperMode::exact) {
@@ -163,48 +150,37 @@ class BasicStepper {
     }
     write(out, k, state);
     ++tick_;
-    return StepStatus::working;
+    return TickStatus::working;
   }
 
-  // True once the final setpoint has been produced.
-  bool done() const noexcept {
-    return done_;
-  }
+  // What construction found: TickStatus::working when the input can be stepped, else the error
+  // every step() returns.
+  TickStatus status() const noexcept { return status_; }
+  // True once the final setpoint has been produced, or when there is nothing to step.
+  bool done() const noexcept { return done_ || is_error(status_); }
   // Number of setpoints a full run produces (ticks + 1, counting t = 0).
-  std::int64_t setpoint_count() const noexcept {
-    return ticks_ + 1;
-  }
+  std::int64_t setpoint_count() const noexcept { return ticks_ + 1; }
   // The trapezoid in use (an empty one when stepping a planned profile).
-  const TrapezoidProfile<Scalar>& profile() const noexcept {
-    return profile_;
-  }
+  const TrapezoidProfile<Scalar>& profile() const noexcept { return profile_; }
   // The planned profile in use (an empty one when stepping a trapezoid).
-  const PiecewiseProfile<Scalar>& planned_profile() const noexcept {
-    return pieces_;
-  }
+  const PiecewiseProfile<Scalar>& planned_profile() const noexcept { return pieces_; }
   // The path being stepped.
-  const Path& path() const noexcept {
-    return *path_;
-  }
+  const Path& path() const noexcept { return *path_; }
   // The mode chosen at construction.
-  StepperMode mode() const noexcept {
-    return mode_;
-  }
+  StepperMode mode() const noexcept { return mode_; }
 
  private:
-#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
-  static const MotionSettings& checked(const Path& path, const MotionSettings& motion) {
-    validate(motion);
-    if (const char* problem = stepper_problem(path, motion)) throw Error(ErrorKind::input, problem);
-    return motion;
+  static TickStatus path_check(const Path& path) noexcept {
+    if (path.empty() || !(path.length() > Scalar(0))) return TickStatus::empty_path;
+    if (!std::isfinite(static_cast<double>(path.length()))) return TickStatus::path_not_finite;
+    return TickStatus::working;
   }
-  static const PiecewiseProfile<Scalar>& checked(const Path& path,
-                                                 const PiecewiseProfile<Scalar>& profile) {
-    if (const char* problem = stepper_problem(path, profile))
-      throw Error(ErrorKind::input, problem);
-    return profile;
+
+  void start(std::int64_t ticks, Scalar period) noexcept {
+    ticks_ = ticks;
+    period_ = period;
+    reset();
   }
-#endif
 
   using State = typename TrapezoidProfile<Scalar>::State;
 
@@ -224,33 +200,33 @@ class BasicStepper {
     const Scalar local = s - seg.start;
     if (seg.inverse >= 0) {
       // The ends exactly, as parameter_at() gives them; the rate there from the polynomial.
-      // rate_ = 0 where the fit's rate is not accurate enough (every float fit).
+      // fitted_du_ds_ = 0 where the fit's rate is not accurate enough (every float fit).
       const auto& inverse = path_->inverse(i);
       const Scalar inside = std::min(std::max(local, Scalar(0)), seg.length);
       Scalar u;
       if (inverse.has_rate()) {
         const auto fitted = inverse.with_rate(inside);
         u = fitted.u;
-        rate_ = fitted.du_ds;
+        fitted_du_ds_ = fitted.du_ds;
       } else {
         u = inverse(inside);
-        rate_ = 0;
+        fitted_du_ds_ = 0;
       }
       segment_ = i;
-      local_ = local;
+      s_in_segment_ = local;
       u_ = local <= Scalar(0) ? Scalar(0) : local >= seg.length ? Scalar(1) : u;
       return;
     }
-    rate_ = 0;
+    fitted_du_ds_ = 0;
     Scalar guess;
-    if (i == segment_ && speed_ > Scalar(0)) {
-      const Scalar ds = local - local_;
-      guess = u_ + ds / speed_ - ds * ds / Scalar(2) * curl_;
+    if (i == segment_ && ds_du_ > Scalar(0)) {
+      const Scalar ds = local - s_in_segment_;
+      guess = u_ + ds / ds_du_ - ds * ds / Scalar(2) * minus_d2u_ds2_;
     } else {
       guess = seg.length > Scalar(0) ? local / seg.length : Scalar(0);
     }
     segment_ = i;
-    local_ = local;
+    s_in_segment_ = local;
     u_ = path_->parameter_at(i, local, guess);
   }
 
@@ -320,8 +296,8 @@ class BasicStepper {
     const auto& seg = path_->segment(segment_);
     if (seg.kind == SegmentKind::line && mode_ == StepperMode::exact) {
       // The edge's direction is the tangent and the curvature is zero: no square root needed.
-      speed_ = seg.length;
-      curl_ = 0;
+      ds_du_ = seg.length;
+      minus_d2u_ds2_ = 0;
       out.tick = k;
       out.t = static_cast<Scalar>(k) * period_;
       out.segment = segment_;
@@ -347,7 +323,7 @@ class BasicStepper {
     out.speed = st.v;
     out.tangential_acceleration = st.a;
     out.s = mode_ == StepperMode::exact ? st.s : seg.start + path_->arc_length(segment_, u_);
-    if (rate_ > Scalar(0)) {  // exact mode, on a fitted blend whose fit has_rate()
+    if (fitted_du_ds_ > Scalar(0)) {  // exact mode, on a fitted blend whose fit has_rate()
       // A fitted blend (always a parabola) with an accurate rate r = du/ds = 1/|b'|: the
       // tangent needs no square root and no division, which waited on each other and were
       // the slowest part of a tick on a path of flat blends. With tangent b' r and curvature
@@ -357,7 +333,7 @@ class BasicStepper {
       const Vector e0 = seg.local.control_point(0), e2 = seg.local.control_point(2);
       const Scalar u = u_, v = Scalar(1) - u;
       const Vector first = Scalar(2) * (u * e2 - v * e0), second = Scalar(2) * (e0 + e2);
-      const Scalar r = rate_, r2 = r * r, v2r2 = st.v * st.v * r2;
+      const Scalar r = fitted_du_ds_, r2 = r * r, v2r2 = st.v * st.v * r2;
       out.position = seg.p1 + ((v * v) * e0 + (u * u) * e2);
       out.velocity = (st.v * r) * first;
       out.acceleration = (st.a * r - v2r2 * (r2 * second.dot(first))) * first + v2r2 * second;
@@ -369,8 +345,8 @@ class BasicStepper {
     // Kept for the next tick's prediction, |b'| and (b'.b'')/|b'|^4 at u, only where it is
     // used: a blend whose u comes from Newton.
     if (mode_ == StepperMode::exact && !path_->has_inverse(segment_)) {
-      speed_ = speed;
-      curl_ = jet.first.dot(jet.second) * (inv * inv) * (inv * inv);
+      ds_du_ = speed;
+      minus_d2u_ds2_ = jet.first.dot(jet.second) * (inv * inv) * (inv * inv);
     }
     out.position = jet.point;
     if (speed > Scalar(0)) {
@@ -402,6 +378,7 @@ class BasicStepper {
 
   const Path* path_;
   StepperMode mode_;
+  TickStatus status_;  // the construction check; an error stops every step()
   TrapezoidProfile<Scalar> profile_;
   PiecewiseProfile<Scalar> pieces_;
   bool piecewise_ = false;  // step pieces_, not profile_
@@ -412,11 +389,11 @@ class BasicStepper {
   std::int64_t tick_ = 0;
   std::size_t segment_ = 0;
   Scalar u_ = 0;
-  Scalar local_ = 0;  // arc length of u_ from the segment start, exact mode [mm]
-  Scalar speed_ = 0;  // |b'(u_)| [mm]
-  Scalar curl_ = 0;   // (b'.b'') / |b'|^4 at u_ [1/mm^2]
-  Scalar rate_ = 0;   // exact mode: du/ds at u_ on a fitted blend whose fit has_rate(), else 0
-                      // (set by every locate_exact()) [1/mm]
+  Scalar s_in_segment_ = 0;   // arc length of u_ from the segment start, exact mode [mm]
+  Scalar ds_du_ = 0;          // |b'(u_)|, the parametric speed [mm]
+  Scalar minus_d2u_ds2_ = 0;  // (b'.b'') / |b'|^4 at u_, which is -d2u/ds2 [1/mm^2]
+  Scalar fitted_du_ds_ = 0;   // exact mode: du/ds at u_ on a fitted blend whose fit has_rate(),
+                              // else 0 (set by every locate_exact()) [1/mm]
   bool done_ = false;
 };
 

@@ -7,6 +7,7 @@
 #include "steadyfeed/core/cartesian.hpp"
 #include "steadyfeed/io/config.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/plan/checks.hpp"
 
 namespace steadyfeed {
 

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "steadyfeed/io/config.hpp"
+#include "steadyfeed/plan/checks.hpp"
 #include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/core/kinematics.hpp"
 #include "steadyfeed/core/motion_profile.hpp"

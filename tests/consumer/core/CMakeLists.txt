@@ -1,0 +1,10 @@
+cmake_minimum_required(VERSION 3.25)
+project(steadyfeed_core_consumer LANGUAGES CXX)
+# The core component needs Eigen only: nothing of the io library may be loaded.
+find_package(steadyfeed CONFIG REQUIRED COMPONENTS core)
+if(TARGET steadyfeed::io OR TARGET yaml-cpp OR TARGET fmt::fmt)
+  message(FATAL_ERROR "find_package(steadyfeed COMPONENTS core) loaded the io library")
+endif()
+add_executable(core_consumer main.cpp)
+target_link_libraries(core_consumer PRIVATE steadyfeed::core)
+target_compile_options(core_consumer PRIVATE -fno-exceptions -fno-rtti)
