@@ -355,9 +355,12 @@ TEST(Stepper, NoDriftOverOneHour) {
     }
     std::printf("%s mode: %lld ticks, largest |s_k - s_exact(t_k)| = %.3e mm\n",
                 mode == StepperMode::exact ? "exact" : "taylor", static_cast<long long>(k), worst);
-    if (mode == StepperMode::exact) {
-      EXPECT_LE(worst, 1e-6);
-    }
+    // Measured over the hour: exact 1.1e-9 mm; Taylor 4.3e-2 mm, growing linearly with time
+    // (about 1.2e-5 mm/s: the Taylor step's truncation error accumulates, nothing takes it
+    // back). The bounds leave margins of about 9x and 15 %: a Taylor stepper that drifts by the
+    // default corner tolerance (0.05 mm) in an hour fails.
+    const bool exact = mode == StepperMode::exact;
+    EXPECT_LE(worst, exact ? 1e-8 : 0.05) << (exact ? "exact" : "taylor");
   }
 }
 
