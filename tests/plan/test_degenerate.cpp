@@ -2,6 +2,7 @@
 // both modes, and every setpoint is checked for the invariants a controller relies on.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <random>
 
@@ -143,10 +144,15 @@ TEST(Degenerate, NonPositiveSettingsAreRejected) {
   }
 }
 
-// Seeded random polylines and settings; STEADYFEED_SWEEP_COUNT raises the count for long runs.
+// Random cases per sweep; STEADYFEED_LONG_TESTS multiplies it for long runs.
+int sweep_count(int base) {
+  const char* env = std::getenv("STEADYFEED_LONG_TESTS");
+  return env != nullptr ? base * std::max(1, std::atoi(env)) : base;
+}
+
+// Seeded random polylines and settings.
 TEST(Degenerate, RandomSweep) {
-  const char* env = std::getenv("STEADYFEED_SWEEP_COUNT");
-  const int count = env ? std::atoi(env) : 60;
+  const int count = sweep_count(60);
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> coord(-50, 50), unit(0, 1);
   for (int trial = 0; trial < count; ++trial) {
