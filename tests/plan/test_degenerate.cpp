@@ -3,8 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
+#include <initializer_list>
+#include <limits>
 #include <random>
+#include <string>
 
 #include "stepper_fixtures.hpp"
 
@@ -150,11 +154,103 @@ int sweep_count(int base) {
   return env != nullptr ? base * std::max(1, std::atoi(env)) : base;
 }
 
-// Seeded random polylines and settings.
+// What build_paths() must do with an input, decided from the input alone by its documented
+// contract: the settings first (blend size > 0 and finite, a rational weight in [0, 1e6],
+// merge_distance >= 0 and finite: Error(config)), then the points in order (finite, within
+// max_coordinate: Error(input) naming the point), then at least two points left after merging
+// each one closer than merge_distance to the last one kept (Error(input)).
+struct Outcome {
+  bool accepted = true;
+  ErrorKind kind = ErrorKind::input;
+  std::string names;  // text the error message must contain
+};
+
+Outcome expected_outcome(const std::vector<Vector3d>& pts, const PathSettings& s) {
+  const auto reject = [](ErrorKind kind, std::string names) {
+    return Outcome{false, kind, std::move(names)};
+  };
+  if (!(std::isfinite(s.blend.size) && s.blend.size > 0))
+    return reject(ErrorKind::config, "blend size");
+  if (s.blend.shape == BlendShape::rational && !(s.blend.weight >= 0 && s.blend.weight <= 1e6))
+    return reject(ErrorKind::config, "weight");
+  if (!(std::isfinite(s.merge_distance) && s.merge_distance >= 0))
+    return reject(ErrorKind::config, "merge_distance");
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(pts[i](c)) || std::fabs(pts[i](c)) > max_coordinate)
+        return reject(ErrorKind::input, "point " + std::to_string(i) + " ");
+  std::size_t distinct = 0;
+  Vector3d kept;
+  for (const Vector3d& p : pts) {
+    if (distinct > 0 && (p - kept).norm() <= s.merge_distance) continue;
+    kept = p;
+    ++distinct;
+  }
+  if (distinct < 2) return reject(ErrorKind::input, "two distinct points");
+  return {};
+}
+
+// The ways a sweep case is varied: made invalid, or changed in a way that must be accepted.
+enum class Fault {
+  one_distinct_point,  // every point a copy of the first, or within merge_distance of it
+  non_finite,          // a NaN or infinite coordinate
+  beyond_coordinate,   // a coordinate beyond max_coordinate
+  bad_size,            // blend size zero, negative, NaN or infinite
+  bad_weight,          // rational weight below 0, above 1e6 or NaN
+  ignored_weight,      // the same weight on a parabola or circle: ignored, so accepted
+  bad_merge_distance,  // negative or NaN
+  coarse_merge,        // merge_distance 5 to 80 mm: points merge, sometimes all but one
+};
+constexpr int fault_count = 8;
+
+// Builds one case and checks it against expected_outcome(): a rejected case must throw that
+// ErrorKind with a message naming the problem, an accepted one must build, keep a tolerance
+// blend within its tolerance and, when `step`, step cleanly. Returns the set (empty if rejected).
+PathSet check_case(const std::vector<Vector3d>& pts, const PathSettings& settings,
+                   const MotionSettings& m, bool step, int& accepted, int& rejected) {
+  const Outcome expected = expected_outcome(pts, settings);
+  if (!expected.accepted) {
+    ++rejected;
+    try {
+      build_paths(pts, settings);
+      ADD_FAILURE() << "accepted an input that must be rejected (" << expected.names << ")";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), expected.kind) << e.what();
+      EXPECT_NE(std::string(e.what()).find(expected.names), std::string::npos) << e.what();
+    }
+    return {};
+  }
+  ++accepted;
+  PathSet set;
+  try {
+    set = build_paths(pts, settings);
+  } catch (const Error& e) {
+    ADD_FAILURE() << "rejected a valid input: " << e.what();
+    return {};
+  }
+  if (settings.blend.sizing == BlendSizing::tolerance) {
+    for (const Path& run : set.runs)
+      for (const CornerReport& c : run.corners())
+        EXPECT_LE(c.deviation, settings.blend.size + 1e-9);
+  }
+  if (step) expect_steps_cleanly(set, m);
+  return set;
+}
+
+// Seeded random polylines and settings, each built and stepped, and beside each a variant with
+// one fault (in turn over the kinds above, details from a second generator, so that the cases
+// themselves are the same as without variants). build_paths() must do what expected_outcome()
+// decides for every one of them.
 TEST(Degenerate, RandomSweep) {
   const int count = sweep_count(60);
-  std::mt19937 rng(2026);
+  std::mt19937 rng(2026), fault_rng(17);
   std::uniform_real_distribution<double> coord(-50, 50), unit(0, 1);
+  const auto pick = [&](std::initializer_list<double> values) {
+    return *(values.begin() + static_cast<std::size_t>(unit(fault_rng) * values.size()));
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  int accepted = 0, rejected = 0;
   for (int trial = 0; trial < count; ++trial) {
     std::vector<Vector3d> pts;
     const int n = 2 + static_cast<int>(unit(rng) * 40);
@@ -165,20 +261,63 @@ TEST(Degenerate, RandomSweep) {
     const auto shape = static_cast<BlendShape>(trial % 3);
     const auto sizing = unit(rng) < 0.5 ? BlendSizing::delta : BlendSizing::tolerance;
     const double size = std::pow(10.0, -3 + 3 * unit(rng));
-    PathSettings settings = blend(shape, sizing, size, 0.2 + 5 * unit(rng));
-    PathSet set;
-    try {
-      set = build_paths(pts, settings);
-    } catch (const Error&) {
-      continue;  // fewer than two distinct points: a clean rejection is the expected outcome
-    }
-    if (sizing == BlendSizing::tolerance) {
-      for (const Path& run : set.runs)
-        for (const CornerReport& c : run.corners()) ASSERT_LE(c.deviation, size + 1e-9);
-    }
+    const PathSettings settings = blend(shape, sizing, size, 0.2 + 5 * unit(rng));
     const MotionSettings m{1 + 100 * unit(rng), 50 + 5000 * unit(rng), 1e-3};
-    expect_steps_cleanly(set, m);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const PathSet base = check_case(pts, settings, m, true, accepted, rejected);
+
+    const auto fault = static_cast<Fault>(trial % fault_count);
+    SCOPED_TRACE("fault " + std::to_string(static_cast<int>(fault)));
+    std::vector<Vector3d> bad_pts = pts;
+    PathSettings bad = settings;
+    const std::size_t victim = static_cast<std::size_t>(unit(fault_rng) * pts.size());
+    const int axis = static_cast<int>(unit(fault_rng) * 3);
+    switch (fault) {
+      case Fault::one_distinct_point:
+        for (Vector3d& p : bad_pts) p = pts.front();
+        bad_pts.back() += Vector3d(0.5 * bad.merge_distance, 0, 0);
+        break;
+      case Fault::non_finite:
+        bad_pts[victim](axis) = pick({nan, inf, -inf});
+        break;
+      case Fault::beyond_coordinate:
+        bad_pts[victim](axis) = pick({1, -1}) * 2 * max_coordinate;
+        break;
+      case Fault::bad_size:
+        bad.blend.size = pick({0.0, -size, nan, inf});
+        break;
+      case Fault::bad_weight:
+        bad.blend.shape = BlendShape::rational;
+        bad.blend.weight = pick({-1.0, 2e6, nan});
+        break;
+      case Fault::ignored_weight:
+        if (bad.blend.shape == BlendShape::rational) bad.blend.shape = BlendShape::parabola;
+        bad.blend.weight = pick({-1.0, 2e6, nan});
+        break;
+      case Fault::bad_merge_distance:
+        bad.merge_distance = pick({-1e-9, -1.0, nan});
+        break;
+      case Fault::coarse_merge:
+        bad.merge_distance = 5 + 75 * unit(fault_rng);
+        break;
+    }
+    // A weight on a non-rational blend changes nothing: the same runs as a parabola or circle
+    // with its usual weight, so it is compared rather than stepped again.
+    const bool same_as_base = fault == Fault::ignored_weight && shape != BlendShape::rational;
+    const PathSet variant = check_case(bad_pts, bad, m, !same_as_base, accepted, rejected);
+    if (same_as_base) {
+      ASSERT_EQ(variant.runs.size(), base.runs.size());
+      for (std::size_t r = 0; r < base.runs.size(); ++r) {
+        EXPECT_EQ(variant.runs[r].size(), base.runs[r].size());
+        EXPECT_EQ(variant.runs[r].length(), base.runs[r].length());
+      }
+    }
   }
+  // Both outcomes occur at the default count: a generator change that lost one would make the
+  // sweep vacuous for it.
+  EXPECT_GE(accepted, count);
+  EXPECT_GE(rejected, count / 2);
+  std::printf("RandomSweep: %d cases accepted, %d rejected\n", accepted, rejected);
 }
 
 }  // namespace
