@@ -8,6 +8,7 @@
 
 #include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/io/machine_setup.hpp"
+#include "steadyfeed/plan/polyline_split.hpp"
 
 namespace steadyfeed {
 

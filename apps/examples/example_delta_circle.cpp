@@ -6,7 +6,10 @@
 #include <cstdio>
 #include <vector>
 
-#include "steadyfeed/plan/feasibility.hpp"
+#include "steadyfeed/plan/limit_scan.hpp"
+#include "steadyfeed/plan/max_speed.hpp"
+#include "steadyfeed/plan/path_samples.hpp"
+#include "steadyfeed/plan/speed_choice.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
 

@@ -12,7 +12,14 @@
 #include <vector>
 
 #include "steadyfeed/core/cartesian.hpp"
-#include "steadyfeed/plan/feasibility.hpp"
+#include "steadyfeed/plan/binding_samples.hpp"
+#include "steadyfeed/plan/brent.hpp"
+#include "steadyfeed/plan/limit_scan.hpp"
+#include "steadyfeed/plan/machine_limits.hpp"
+#include "steadyfeed/plan/max_speed.hpp"
+#include "steadyfeed/plan/path_samples.hpp"
+#include "steadyfeed/plan/polyline_split.hpp"
+#include "steadyfeed/plan/speed_choice.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
 #include "stepper_fixtures.hpp"
 

@@ -19,7 +19,7 @@
 // - Every extrusion and travel run ramps up from rest and down to rest (trapezoid at
 //   planner.acceleration); extrusion cruises at planner.speed, travel at planner.travel_speed.
 //   A run split by near-reversals is several paths, each from rest to rest; s keeps counting.
-// - A blend whose own max constant speed (feasibility.hpp, corner_speeds) is below
+// - A blend whose own max constant speed (max_speed.hpp, corner_speeds) is below
 //   min_corner_speed is not blended: the run is split there too, so the tool ramps down to rest
 //   exactly on that vertex and up again, and the speed of each piece is chosen without it. Each
 //   such stop is warned about with its line and position and counted in RunStats::stops and
@@ -46,7 +46,10 @@
 
 #include "steadyfeed/core/cartesian.hpp"
 #include "steadyfeed/io/config.hpp"
-#include "steadyfeed/plan/feasibility.hpp"
+#include "steadyfeed/plan/machine_limits.hpp"
+#include "steadyfeed/plan/max_speed.hpp"
+#include "steadyfeed/plan/path_samples.hpp"
+#include "steadyfeed/plan/speed_choice.hpp"
 #include "steadyfeed/io/gcode.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
@@ -96,7 +99,7 @@ struct ProgramSettings {
   // there, the tool comes to rest exactly on the vertex, and the pieces' speeds are chosen
   // without that corner. fixed and max_feasible only; needs feasibility_scan; 0 disables [mm/s].
   double min_corner_speed = 1.0;
-  // Run the joint-limit scan of feasibility.hpp before stepping each path.
+  // Check each path against the joint limits (max_speed.hpp) before stepping it.
   bool feasibility_scan = true;
 };
 
@@ -169,7 +172,7 @@ struct RunStats {
   double peak_velocity_time = 0;           // time of the largest |qd| [s]
   double peak_acceleration_time = 0;       // time of the largest |qdd| [s]
   std::uint64_t limit_exceeded_ticks = 0;  // ticks above a joint limit [count]
-  // Feasibility scan (feasibility.hpp), the path with the lowest max constant speed:
+  // Feasibility scan (max_speed.hpp), the path with the lowest max constant speed:
   bool scanned = false;           // a scan was made [-]
   double max_feasible_speed = 0;  // largest feasible constant speed [mm/s]
   std::string binding_limit;      // LimitKind that binds it, as spelled in the enum

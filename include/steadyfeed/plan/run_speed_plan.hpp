@@ -1,7 +1,7 @@
 #pragma once
 // The speed profile of one run that every machine limit allows at every sample of the path
 // (docs/math.md, "Speed profile"): each stretch's cap starts at its requested feed, is lowered to
-// the constant speed that its own samples allow (feasibility.hpp, at zero tangential acceleration),
+// the constant speed that its own samples allow (ramp_bounds.hpp, at zero tangential acceleration),
 // and the planned profile (feed_planner.hpp) is then checked with the speed and tangential
 // acceleration it actually has at every sample, transitions included; where a transition breaks a
 // limit, that stretch's acceleration (or its cap) is lowered and the profile planned again.
@@ -13,7 +13,9 @@
 #include <limits>
 #include <vector>
 
-#include "steadyfeed/plan/feasibility.hpp"
+#include "steadyfeed/plan/machine_limits.hpp"
+#include "steadyfeed/plan/path_samples.hpp"
+#include "steadyfeed/plan/ramp_bounds.hpp"
 #include "steadyfeed/plan/feed_planner.hpp"
 
 namespace steadyfeed {
