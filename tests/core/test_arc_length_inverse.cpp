@@ -13,6 +13,7 @@
 #include "reference.hpp"
 #include "steadyfeed/core/arc_length.hpp"
 #include "steadyfeed/core/arc_length_inverse.hpp"
+#include "steadyfeed/core/arc_length_inverse_fit.hpp"
 #include "steadyfeed/core/path.hpp"
 #include "stepper_fixtures.hpp"
 
@@ -20,6 +21,7 @@ namespace {
 
 using Eigen::Vector3d;
 using steadyfeed::ArcLengthInverse;
+using steadyfeed::ArcLengthInverseFitter;
 using steadyfeed::QuadraticArcLength;
 using steadyfeed::QuadraticBezier;
 
@@ -52,7 +54,7 @@ long double reciprocal_speed(const QuadraticBezier<3>& curve, long double u) {
 
 ArcLengthInverse<double> fit(const QuadraticBezier<3>& c) {
   const QuadraticArcLength<3> arc(c);
-  return ArcLengthInverse<double>::fit(c, arc(1.0), [&](double u) { return arc(u); });
+  return ArcLengthInverseFitter<double>::fit(c, arc(1.0), [&](double u) { return arc(u); });
 }
 
 struct RandomCorners {
@@ -230,12 +232,13 @@ TEST(ArcLengthInverse, AFitThatMissesIsRejected) {
     const QuadraticBezier<3> c = corners.local(6.0, 0.5, equal ? 0.5 : 0.6);
     const QuadraticArcLength<3> arc(c);
     const auto exact = [&](double u) { return arc(u); };
-    const ArcLengthInverse<double> good = ArcLengthInverse<double>::fit(c, arc(1.0), exact);
+    const ArcLengthInverse<double> good = ArcLengthInverseFitter<double>::fit(c, arc(1.0), exact);
     ASSERT_TRUE(good.valid()) << equal;
     ASSERT_EQ(good.symmetric(), equal);
-    EXPECT_FALSE(ArcLengthInverse<double>::fit(c, arc(1.0) * (1 + 1e-9), exact).valid()) << equal;
+    EXPECT_FALSE(ArcLengthInverseFitter<double>::fit(c, arc(1.0) * (1 + 1e-9), exact).valid())
+        << equal;
     const auto offset = [&](double u) { return arc(u) + (u > 0 ? 1e-9 : 0.0); };
-    EXPECT_FALSE(ArcLengthInverse<double>::fit(c, arc(1.0), offset).valid()) << equal;
+    EXPECT_FALSE(ArcLengthInverseFitter<double>::fit(c, arc(1.0), offset).valid()) << equal;
   }
 }
 
@@ -283,7 +286,8 @@ TEST(ArcLengthInverse, OddFitsOfAStraightAndOfAFloatCorner) {
   const QuadraticBezier<3, float> cf(Vector3f(-101 * scale, 0, 0), Vector3f::Zero(),
                                      Vector3f(99 * scale, 20 * scale, 0));
   const QuadraticArcLength<3, float> arc(cf);
-  const auto inverse = ArcLengthInverse<float>::fit(cf, arc(1.0f), [&](float u) { return arc(u); });
+  const auto inverse =
+      ArcLengthInverseFitter<float>::fit(cf, arc(1.0f), [&](float u) { return arc(u); });
   ASSERT_TRUE(inverse.valid());
   EXPECT_TRUE(inverse.symmetric());
   EXPECT_FALSE(inverse.has_rate());  // a float rate is far less accurate than float's 1 / sqrt
@@ -320,7 +324,7 @@ TEST(ArcLengthInverse, MixedPathsIndexTheirOwnFits) {
     for (std::size_t i = first; i < path->size(); ++i) {
       const steadyfeed::Segment<double>& seg = path->segment(i);
       if (seg.kind != steadyfeed::SegmentKind::parabola) continue;
-      const bool flat = ArcLengthInverse<double>::terms_needed(seg.local_parabola()) <=
+      const bool flat = ArcLengthInverseFitter<double>::terms_needed(seg.local_parabola()) <=
                         ArcLengthInverse<double>::max_terms;
       ASSERT_EQ(path->has_inverse(i), flat) << i;
       ++(flat ? fitted : sharp);
@@ -348,7 +352,7 @@ TEST(ArcLengthInverse, SharpCornersAreLeftToNewton) {
   RandomCorners corners;
   for (const double deg : {40.0, 60.0, 90.0, 135.0, 170.0}) {
     const QuadraticBezier<3> c = corners.next(deg, 1.0, 1.5);
-    EXPECT_GT(ArcLengthInverse<double>::terms_needed(c), ArcLengthInverse<double>::max_terms)
+    EXPECT_GT(ArcLengthInverseFitter<double>::terms_needed(c), ArcLengthInverse<double>::max_terms)
         << deg;
     EXPECT_FALSE(fit(c).valid()) << deg;
 
@@ -445,7 +449,8 @@ TEST(ArcLengthInverse, FloatFitsToFloatRounding) {
   const QuadraticBezier<3> c = corners.next(4.0, 2.0, 3.0);
   const QuadraticBezier<3, float> cf(c.control_points().cast<float>());
   const QuadraticArcLength<3, float> arc(cf);
-  const auto inverse = ArcLengthInverse<float>::fit(cf, arc(1.0f), [&](float u) { return arc(u); });
+  const auto inverse =
+      ArcLengthInverseFitter<float>::fit(cf, arc(1.0f), [&](float u) { return arc(u); });
   ASSERT_TRUE(inverse.valid());
   const auto ref = ref_polygon(QuadraticBezier<3>(cf.control_points().cast<double>()));
   const double length = static_cast<double>(steadyfeed::test::bezier_length(ref, 1.0L));
@@ -461,9 +466,9 @@ TEST(ArcLengthInverse, FloatFitsToFloatRounding) {
 TEST(ArcLengthInverse, DegenerateInputGivesNoFit) {
   const QuadraticBezier<3> point(Vector3d(1, 2, 3), Vector3d(1, 2, 3), Vector3d(1, 2, 3));
   const auto arc = [](double) { return 0.0; };
-  EXPECT_FALSE(ArcLengthInverse<double>::fit(point, 0.0, arc).valid());
-  EXPECT_FALSE(ArcLengthInverse<double>::fit(point, std::nan(""), arc).valid());
-  EXPECT_FALSE(ArcLengthInverse<double>::fit(point, 1.0, arc).valid());
+  EXPECT_FALSE(ArcLengthInverseFitter<double>::fit(point, 0.0, arc).valid());
+  EXPECT_FALSE(ArcLengthInverseFitter<double>::fit(point, std::nan(""), arc).valid());
+  EXPECT_FALSE(ArcLengthInverseFitter<double>::fit(point, 1.0, arc).valid());
   const ArcLengthInverse<double> none;
   EXPECT_FALSE(none.valid());
   EXPECT_EQ(none.terms(), 0);

@@ -11,6 +11,7 @@
 
 #include "steadyfeed/core/arc_length.hpp"
 #include "steadyfeed/core/arc_length_inverse.hpp"
+#include "steadyfeed/core/arc_length_inverse_fit.hpp"
 #include "steadyfeed/core/arc_length_table.hpp"
 #include "steadyfeed/core/huge_pages.hpp"
 #include "steadyfeed/core/segment.hpp"
@@ -288,8 +289,8 @@ class BasicPath {
     // every blend built as documented (Segment::blend); any other keeps the general jet.
     if (!(seg.local.control_point(1).array() == Scalar(0)).all()) return;
     const auto& arc = parabolas_[static_cast<std::size_t>(seg.table)];
-    const auto inverse = ArcLengthInverse<Scalar>::fit(seg.local_parabola(), seg.length,
-                                                       [&](Scalar u) { return arc(u); });
+    const auto inverse = ArcLengthInverseFitter<Scalar>::fit(seg.local_parabola(), seg.length,
+                                                             [&](Scalar u) { return arc(u); });
     if (!inverse.valid()) return;
     inverses_.push_back(inverse);
     seg.inverse = static_cast<std::int32_t>(inverses_.size() - 1);
