@@ -4,10 +4,10 @@
 #include <string_view>
 #include <utility>
 
-#include "steadyfeed/plan/error.hpp"
-#include "steadyfeed/io/gcode.hpp"
 #include "gcode_arc.hpp"
 #include "gcode_lexer.hpp"
+#include "steadyfeed/io/gcode.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed {
 
@@ -88,6 +88,79 @@ bool is_other_motion_g(std::int32_t code10) {
   }
 }
 
+bool is_arc(Motion motion) {
+  return motion == Motion::clockwise || motion == Motion::counter_clockwise;
+}
+
+// G0 to G3: the motion modes the reader turns into runs.
+bool is_planned(Motion motion) {
+  return motion != Motion::none && motion != Motion::other;
+}
+
+// The G and M codes whose effect the reader models on the line itself: motion mode, plane,
+// units, distance modes and coordinate offsets. These, and only these, are not reported as
+// events (G28 homes, but is reported too).
+enum class ModelledCode {
+  none,                 // any other command word
+  motion,               // G0, G1, G2, G3
+  plane_xy,             // G17
+  plane_zx,             // G18
+  plane_yz,             // G19
+  inches,               // G20
+  millimetres,          // G21
+  absolute,             // G90
+  relative,             // G91
+  absolute_arc_centre,  // G90.1
+  relative_arc_centre,  // G91.1
+  machine_coordinates,  // G53
+  set_position,         // G92
+  clear_offsets,        // G92.1
+  absolute_e,           // M82
+  relative_e,           // M83
+};
+
+ModelledCode modelled_code(const gcode::CommandWord& c) {
+  if (c.letter == 'M') {
+    return c.code10 == 820   ? ModelledCode::absolute_e
+           : c.code10 == 830 ? ModelledCode::relative_e
+                             : ModelledCode::none;
+  }
+  if (c.letter != 'G') return ModelledCode::none;
+  switch (c.code10) {
+    case 0:
+    case 10:
+    case 20:
+    case 30:
+      return ModelledCode::motion;
+    case 170:
+      return ModelledCode::plane_xy;
+    case 180:
+      return ModelledCode::plane_zx;
+    case 190:
+      return ModelledCode::plane_yz;
+    case 200:
+      return ModelledCode::inches;
+    case 210:
+      return ModelledCode::millimetres;
+    case 900:
+      return ModelledCode::absolute;
+    case 910:
+      return ModelledCode::relative;
+    case 901:
+      return ModelledCode::absolute_arc_centre;
+    case 911:
+      return ModelledCode::relative_arc_centre;
+    case 530:
+      return ModelledCode::machine_coordinates;
+    case 920:
+      return ModelledCode::set_position;
+    case 921:
+      return ModelledCode::clear_offsets;
+    default:
+      return ModelledCode::none;
+  }
+}
+
 std::string code_name(const gcode::CommandWord& word, std::string_view line) {
   if (word.letter == '@') return std::string(line.substr(word.column - 1, word.length));
   std::string name(1, word.letter);
@@ -123,15 +196,8 @@ class GcodeReader::Impl {
     offset_.setZero();
     e_ = 0.0;
     e_offset_ = 0.0;
-    unit_ = 1.0;
-    absolute_ = true;
-    relative_e_ = false;
-    absolute_arc_centre_ = false;
-    plane_ = gcode::plane_xy;
-    motion_ = Motion::none;
-    other_motion_ = {};
-    feed_ = options_.default_feed;
-    feed_set_ = false;
+    modal_ = Modal{};
+    modal_.feed = options_.default_feed;
     feed_warned_ = false;
     feed_factor_ = 1.0;
     flow_ = 1.0;
@@ -174,19 +240,44 @@ class GcodeReader::Impl {
     return std::move(summary_);
   }
 
- private:
-  // The line's effect on modal state, applied only when the whole line is valid so that a
-  // skipped line leaves no trace.
+  // The program's modal state: what a line leaves for the next. Kept once (modal_); a line works
+  // on a copy that is committed only when the whole line is valid, so that a skipped line leaves
+  // no trace.
   struct Modal {
-    double unit;
-    bool absolute;
-    bool relative_e;
-    bool absolute_arc_centre;
-    ArcPlane plane;
-    Motion motion;
-    gcode::CommandWord other_motion;
-    double feed;
-    bool feed_set;
+    double unit = 1.0;  // [mm per program unit]
+    bool absolute = true;
+    bool relative_e = false;
+    bool absolute_arc_centre = false;
+    ArcPlane plane = gcode::plane_xy;
+    Motion motion = Motion::none;
+    gcode::CommandWord other_motion{};  // the unplannable motion command in effect
+    double feed = 0.0;                  // [mm/s]
+    bool feed_set = false;
+  };
+
+  // What the command words of one line ask for, before any of it is applied.
+  struct LineCommands {
+    Modal modal;                                      // the modal state after the line
+    const gcode::CommandWord* motion_word = nullptr;  // its G0 to G3, if any
+    bool consumer = false;             // a command that takes the axis words as its own parameters
+    bool state_codes = false;          // a code that changes modal state we model or not
+    bool set_position = false;         // G92
+    bool clear_offsets = false;        // G92.1
+    bool home = false;                 // G28
+    bool machine_coordinates = false;  // G53
+  };
+
+  // What the line is.
+  struct LineRole {
+    bool axis_words = false;   // X, Y, Z, E, I, J, K or R present
+    bool motion_line = false;  // the axis words are a move in the motion mode
+    bool relevant = false;     // the line changes what the reader models
+  };
+
+  // Where a line sends the tool, in machine coordinates.
+  struct MoveTarget {
+    Eigen::Vector3d position;  // [mm]
+    double e;                  // machine E [mm]
   };
 
   [[noreturn]] void fail(const std::string& message, std::size_t column, std::string_view text) {
@@ -254,181 +345,201 @@ class GcodeReader::Impl {
     if (w.parameter_line) return event("#", line);
     if (w.o_word) return event("O", line);
 
-    Modal m{unit_,         absolute_, relative_e_, absolute_arc_centre_, plane_, motion_,
-            other_motion_, feed_,     feed_set_};
-    const gcode::CommandWord* motion_word = nullptr;
-    bool consumer = false;  // a command that takes the axis words as its own parameters
-    bool state_codes = false;
-    bool set_position = false;
-    bool clear_offsets = false;
-    bool home = false;
-    bool machine_coordinates = false;
+    LineCommands commands = read_commands(line);
+    const LineRole role = line_role(commands, line);
+    read_feed(role, commands.modal, line);
+    // Everything that can fail is checked before any state changes below.
+    const MoveTarget target = move_target(commands, role.motion_line);
+    const bool moves = check_move(commands, role.motion_line, target, line);
+
+    modal_ = commands.modal;
+    report_commands(role.motion_line, line);
+    if (commands.clear_offsets) {
+      offset_.setZero();
+      e_offset_ = 0.0;
+    }
+    if (commands.set_position) apply_set_position();
+    if (commands.home) apply_home();
+    if (role.motion_line && modal_.motion == Motion::other) event(modal_.other_motion, line);
+    if (moves) emit_line_move(target);
+  }
+
+  // The modal state after the line's command words, and what else they ask for; a copy, not yet
+  // committed. Throws for two motion commands.
+  LineCommands read_commands(std::string_view line) {
+    const LexedLine& w = lexed_;
+    LineCommands commands;
+    commands.modal = modal_;
     for (std::size_t k = 0; k < w.command_count; ++k) {
       const gcode::CommandWord& c = w.commands[k];
-      if (c.letter == 'G') {
-        switch (c.code10) {
-          case 0:
-          case 10:
-          case 20:
-          case 30:
-            if (motion_word != nullptr)
-              fail("two motion commands on one line", c.column,
-                   line.substr(c.column - 1, c.length));
-            motion_word = &c;
-            m.motion = c.code10 == 0    ? Motion::rapid
-                       : c.code10 == 10 ? Motion::linear
-                       : c.code10 == 20 ? Motion::clockwise
-                                        : Motion::counter_clockwise;
-            break;
-          case 170:
-            m.plane = gcode::plane_xy;
-            state_codes = true;
-            break;
-          case 180:
-            m.plane = gcode::plane_zx;
-            state_codes = true;
-            break;
-          case 190:
-            m.plane = gcode::plane_yz;
-            state_codes = true;
-            break;
-          case 200:
-            m.unit = mm_per_inch;
-            state_codes = true;
-            break;
-          case 210:
-            m.unit = 1.0;
-            state_codes = true;
-            break;
-          case 900:
-            m.absolute = true;
-            state_codes = true;
-            break;
-          case 910:
-            m.absolute = false;
-            state_codes = true;
-            break;
-          case 901:
-            m.absolute_arc_centre = true;
-            state_codes = true;
-            break;
-          case 911:
-            m.absolute_arc_centre = false;
-            state_codes = true;
-            break;
-          case 530:
-            machine_coordinates = true;
-            state_codes = true;
-            break;
-          case 920:
-            set_position = true;
-            break;
-          case 921:
-            clear_offsets = true;
-            break;
-          case 280:
-            home = true;
-            break;
-          default:
-            if (is_passive_g(c.code10)) {
-              state_codes = true;
-            } else {
-              consumer = true;
-              if (is_other_motion_g(c.code10)) {
-                m.motion = Motion::other;
-                m.other_motion = c;
-              }
-            }
-        }
-      } else if (c.letter == 'M' && c.code10 == 820) {
-        m.relative_e = false;
-        state_codes = true;
-      } else if (c.letter == 'M' && c.code10 == 830) {
-        m.relative_e = true;
-        state_codes = true;
+      const ModelledCode code = modelled_code(c);
+      if (code == ModelledCode::motion) {
+        set_motion(c, line, commands);
+      } else if (code == ModelledCode::set_position) {
+        commands.set_position = true;
+      } else if (code == ModelledCode::clear_offsets) {
+        commands.clear_offsets = true;
+      } else if (code != ModelledCode::none) {
+        apply_state_code(code, commands);
+        commands.state_codes = true;
+      } else if (c.letter == 'G' && c.code10 == 280) {
+        commands.home = true;
+      } else if (c.letter == 'G' && is_passive_g(c.code10)) {
+        commands.state_codes = true;
       } else {
-        consumer = true;
+        commands.consumer = true;
+        if (c.letter == 'G' && is_other_motion_g(c.code10)) {
+          commands.modal.motion = Motion::other;
+          commands.modal.other_motion = c;
+        }
       }
     }
+    return commands;
+  }
 
-    const bool axis_words = w.has('X') || w.has('Y') || w.has('Z') || w.has('E') || w.has('I') ||
-                            w.has('J') || w.has('K') || w.has('R');
-    const bool motion_line =
-        motion_word != nullptr || (!consumer && !set_position && !home && axis_words);
-    const bool relevant =
-        motion_line || set_position || (!consumer && !home && (state_codes || w.has('F')));
-    if (relevant && w.problem != nullptr)
+  // G0 to G3 `c` as the line's motion command; throws for a second one.
+  void set_motion(const gcode::CommandWord& c, std::string_view line, LineCommands& commands) {
+    if (commands.motion_word != nullptr)
+      fail("two motion commands on one line", c.column, line.substr(c.column - 1, c.length));
+    commands.motion_word = &c;
+    commands.modal.motion = c.code10 == 0    ? Motion::rapid
+                            : c.code10 == 10 ? Motion::linear
+                            : c.code10 == 20 ? Motion::clockwise
+                                             : Motion::counter_clockwise;
+  }
+
+  // A modelled code that sets modal state: plane, units, distance modes, G53.
+  static void apply_state_code(ModelledCode code, LineCommands& commands) {
+    Modal& m = commands.modal;
+    switch (code) {
+      case ModelledCode::plane_xy:
+        m.plane = gcode::plane_xy;
+        break;
+      case ModelledCode::plane_zx:
+        m.plane = gcode::plane_zx;
+        break;
+      case ModelledCode::plane_yz:
+        m.plane = gcode::plane_yz;
+        break;
+      case ModelledCode::inches:
+        m.unit = mm_per_inch;
+        break;
+      case ModelledCode::millimetres:
+        m.unit = 1.0;
+        break;
+      case ModelledCode::absolute:
+        m.absolute = true;
+        break;
+      case ModelledCode::relative:
+        m.absolute = false;
+        break;
+      case ModelledCode::absolute_arc_centre:
+        m.absolute_arc_centre = true;
+        break;
+      case ModelledCode::relative_arc_centre:
+        m.absolute_arc_centre = false;
+        break;
+      case ModelledCode::machine_coordinates:
+        commands.machine_coordinates = true;
+        break;
+      case ModelledCode::absolute_e:
+        m.relative_e = false;
+        break;
+      case ModelledCode::relative_e:
+        m.relative_e = true;
+        break;
+      default:  // motion, G92 and G92.1: read_commands()
+        break;
+    }
+  }
+
+  // Whether the line moves and whether it matters at all; throws for a lexer problem in a line
+  // that matters (or in words that stand alone on a line).
+  LineRole line_role(const LineCommands& commands, std::string_view line) {
+    const LexedLine& w = lexed_;
+    LineRole role;
+    role.axis_words = w.has('X') || w.has('Y') || w.has('Z') || w.has('E') || w.has('I') ||
+                      w.has('J') || w.has('K') || w.has('R');
+    role.motion_line =
+        commands.motion_word != nullptr ||
+        (!commands.consumer && !commands.set_position && !commands.home && role.axis_words);
+    role.relevant = role.motion_line || commands.set_position ||
+                    (!commands.consumer && !commands.home && (commands.state_codes || w.has('F')));
+    if (role.relevant && w.problem != nullptr)
       fail(w.problem, w.problem_column, line.substr(w.problem_column - 1, w.problem_length));
-    if (!relevant && w.command_count == 0 && !w.has('F') && w.word_count > 0) {
+    if (!role.relevant && w.command_count == 0 && !w.has('F') && w.word_count > 0) {
       // Only words like S, H or D, or letters without numbers on an otherwise empty line.
-      if (w.problem != nullptr && !axis_words)
+      if (w.problem != nullptr && !role.axis_words)
         fail(w.problem, w.problem_column, line.substr(w.problem_column - 1, w.problem_length));
     }
+    return role;
+  }
 
-    if (w.state['F' - 'A'] == WordState::value && (relevant || motion_line)) {
-      const double f = w.get('F');
-      if (!(f > 0.0)) fail("feed must be positive", w.column['F' - 'A'], trim(line));
-      m.feed = f * m.unit / seconds_per_minute;
-      m.feed_set = true;
-    }
+  // The line's F word into `m`, in the line's units; throws unless it is positive.
+  void read_feed(const LineRole& role, Modal& m, std::string_view line) {
+    const LexedLine& w = lexed_;
+    if (w.state['F' - 'A'] != WordState::value || !(role.relevant || role.motion_line)) return;
+    const double f = w.get('F');
+    if (!(f > 0.0)) fail("feed must be positive", w.column['F' - 'A'], trim(line));
+    m.feed = f * m.unit / seconds_per_minute;
+    m.feed_set = true;
+  }
 
-    // Everything that can fail is checked before any state changes below.
-    Eigen::Vector3d target = position_;
-    double target_e = e_;
+  // Where the line's axis words send the tool and E, in machine coordinates; the current
+  // position for a line that is no planned move.
+  MoveTarget move_target(const LineCommands& commands, bool motion_line) const {
+    const LexedLine& w = lexed_;
+    const Modal& m = commands.modal;
+    MoveTarget target{position_, e_};
+    if (!motion_line || !is_planned(m.motion)) return target;
     static constexpr char axis_letters[3] = {'X', 'Y', 'Z'};
-    if (motion_line && (m.motion == Motion::rapid || m.motion == Motion::linear ||
-                        m.motion == Motion::clockwise || m.motion == Motion::counter_clockwise)) {
-      for (int a = 0; a < 3; ++a) {
-        if (!w.has(axis_letters[a])) continue;
-        const double v = w.get(axis_letters[a]) * m.unit;
-        target[a] = machine_coordinates ? v : (m.absolute ? v + offset_[a] : position_[a] + v);
-      }
-      if (w.has('E')) {
-        const double v = w.get('E') * m.unit;
-        target_e = (m.relative_e || !m.absolute) ? e_ + v : v + e_offset_;
-      }
+    for (int a = 0; a < 3; ++a) {
+      if (!w.has(axis_letters[a])) continue;
+      const double v = w.get(axis_letters[a]) * m.unit;
+      target.position[a] =
+          commands.machine_coordinates ? v : (m.absolute ? v + offset_[a] : position_[a] + v);
     }
+    if (w.has('E')) {
+      const double v = w.get('E') * m.unit;
+      target.e = (m.relative_e || !m.absolute) ? e_ + v : v + e_offset_;
+    }
+    return target;
+  }
+
+  // Checks the move the line makes, preparing an arc's centre (prepare_arc()); true when the
+  // line moves the tool or E. Throws for a move the reader cannot make.
+  bool check_move(const LineCommands& commands, bool motion_line, const MoveTarget& target,
+                  std::string_view line) {
+    const LexedLine& w = lexed_;
+    const Modal& m = commands.modal;
     const bool has_target = w.has('X') || w.has('Y') || w.has('Z') || w.has('E');
-    const bool is_arc = m.motion == Motion::clockwise || m.motion == Motion::counter_clockwise;
+    const bool arc_words = w.has('I') || w.has('J') || w.has('K') || w.has('R');
+    const bool arc = is_arc(m.motion);
     if (motion_line && m.motion == Motion::none)
       fail("axis words without a motion command", first_axis_column(), trim(line));
-    if (motion_line && is_arc &&
-        (has_target || w.has('I') || w.has('J') || w.has('K') || w.has('R'))) {
-      prepare_arc(m, target, line);
-    }
-    if (motion_line && !is_arc && m.motion != Motion::other &&
-        (w.has('I') || w.has('J') || w.has('K') || w.has('R'))) {
+    if (motion_line && arc && (has_target || arc_words)) prepare_arc(m, target.position, line);
+    if (motion_line && !arc && m.motion != Motion::other && arc_words) {
       const char letter = w.has('I') ? 'I' : w.has('J') ? 'J' : w.has('K') ? 'K' : 'R';
       fail(std::string(1, letter) + " word in a straight move", w.column[letter - 'A'], trim(line));
     }
     // An arc with offsets but no end point is a full circle.
     const bool moves =
-        motion_line && m.motion != Motion::other &&
-        (has_target || (is_arc && (w.has('I') || w.has('J') || w.has('K') || w.has('R'))));
-    if (moves && m.motion != Motion::rapid && !m.feed_set && options_.require_feed)
-      fail("move before any feed (F) was set", motion_word ? motion_word->column : 1, trim(line));
+        motion_line && m.motion != Motion::other && (has_target || (arc && arc_words));
+    if (moves && m.motion != Motion::rapid && !m.feed_set && options_.require_feed) {
+      const std::size_t column = commands.motion_word ? commands.motion_word->column : 1;
+      fail("move before any feed (F) was set", column, trim(line));
+    }
+    return moves;
+  }
 
-    // Commit.
-    unit_ = m.unit;
-    absolute_ = m.absolute;
-    relative_e_ = m.relative_e;
-    absolute_arc_centre_ = m.absolute_arc_centre;
-    plane_ = m.plane;
-    motion_ = m.motion;
-    other_motion_ = m.other_motion;
-    feed_ = m.feed;
-    feed_set_ = m.feed_set;
-
+  // Reports the line's command words as events, except the modelled codes, and applies the
+  // machine settings among them (M204, M220, M221).
+  void report_commands(bool motion_line, std::string_view line) {
+    const LexedLine& w = lexed_;
     bool m204 = false;
     for (std::size_t k = 0; k < w.command_count; ++k) {
       const gcode::CommandWord& c = w.commands[k];
-      if (c.letter == 'G' &&
-          (c.code10 == 0 || c.code10 == 10 || c.code10 == 20 || c.code10 == 30 || c.code10 == 170 ||
-           c.code10 == 180 || c.code10 == 190 || c.code10 == 200 || c.code10 == 210 ||
-           c.code10 == 900 || c.code10 == 910 || c.code10 == 901 || c.code10 == 911 ||
-           c.code10 == 530 || c.code10 == 920 || c.code10 == 921))
-        continue;
-      if (c.letter == 'M' && (c.code10 == 820 || c.code10 == 830)) continue;
+      if (modelled_code(c) != ModelledCode::none) continue;
       if (c.letter == 'T' && m204) continue;  // M204's travel acceleration, not a tool change
       if (c.letter == 'M') apply_machine_setting(c.code10);
       m204 = m204 || (c.letter == 'M' && c.code10 == 2040);
@@ -436,26 +547,20 @@ class GcodeReader::Impl {
     }
     if (w.command_count == 0 && !motion_line && !w.has('F') && w.word_count > 0)
       event(code_for_bare_words(), line);
+  }
 
-    if (clear_offsets) {
-      offset_.setZero();
-      e_offset_ = 0.0;
-    }
-    if (set_position) apply_set_position();
-    if (home) apply_home();
-    if (motion_line && m.motion == Motion::other) event(m.other_motion, line);
-    if (!moves) return;
-
-    if (!feed_set_ && m.motion != Motion::rapid && !feed_warned_) {
+  // The committed line's move into the current run.
+  void emit_line_move(const MoveTarget& target) {
+    if (!modal_.feed_set && modal_.motion != Motion::rapid && !feed_warned_) {
       feed_warned_ = true;
       warn("move before any feed (F) was set; using the default feed");
     }
     ++summary_.moves;
-    if (is_arc) {
+    if (is_arc(modal_.motion)) {
       ++summary_.arcs;
-      emit_arc(target_e);
+      emit_arc(target.e);
     } else {
-      emit_move(target, target_e);
+      emit_move(target.position, target.e);
     }
   }
 
@@ -592,14 +697,14 @@ class GcodeReader::Impl {
     if (code10 == 2200) value('S', feed_factor_, 0.01);
     if (code10 == 2210) value('S', flow_, 0.01);
     if (code10 == 2040) {
-      if (value('S', print_acceleration_, unit_)) travel_acceleration_ = print_acceleration_;
-      value('P', print_acceleration_, unit_);
+      if (value('S', print_acceleration_, modal_.unit)) travel_acceleration_ = print_acceleration_;
+      value('P', print_acceleration_, modal_.unit);
       // The lexer reads T as a command (tool change, to 0.1); after M204 it is the travel
       // acceleration.
       for (std::size_t k = 0; k < w.command_count; ++k)
         if (w.commands[k].letter == 'T' && accept('T', w.commands[k].code10 / 10.0))
-          travel_acceleration_ = w.commands[k].code10 / 10.0 * unit_;
-      value('R', retract_acceleration_, unit_);
+          travel_acceleration_ = w.commands[k].code10 / 10.0 * modal_.unit;
+      value('R', retract_acceleration_, modal_.unit);
     }
   }
 
@@ -635,10 +740,10 @@ class GcodeReader::Impl {
     RunVertex v;
     v.position = p;
     v.e = e + flow_excess_;
-    v.feed = feed_ * feed_factor_;
-    v.feed_given = feed_set_;
+    v.feed = modal_.feed * feed_factor_;
+    v.feed_given = modal_.feed_set;
     v.line = line_no_;
-    v.rapid = motion_ == Motion::rapid;
+    v.rapid = modal_.motion == Motion::rapid;
     v.acceleration = kind == RunKind::extrusion ? print_acceleration_
                      : kind == RunKind::travel  ? travel_acceleration_
                                                 : retract_acceleration_;
@@ -662,8 +767,8 @@ class GcodeReader::Impl {
     static constexpr char axis_letters[3] = {'X', 'Y', 'Z'};
     for (int a = 0; a < 3; ++a)
       if (w.state[axis_letters[a] - 'A'] == WordState::value)
-        offset_[a] = position_[a] - w.get(axis_letters[a]) * unit_;
-    if (w.state['E' - 'A'] == WordState::value) e_offset_ = e_ - w.get('E') * unit_;
+        offset_[a] = position_[a] - w.get(axis_letters[a]) * modal_.unit;
+    if (w.state['E' - 'A'] == WordState::value) e_offset_ = e_ - w.get('E') * modal_.unit;
   }
 
   void apply_home() {
@@ -692,15 +797,7 @@ class GcodeReader::Impl {
   Eigen::Vector3d offset_ = Eigen::Vector3d::Zero();    // machine minus programmed [mm]
   double e_ = 0.0;                                      // machine E [mm]
   double e_offset_ = 0.0;                               // machine minus programmed E [mm]
-  double unit_ = 1.0;                                   // [mm per program unit]
-  bool absolute_ = true;
-  bool relative_e_ = false;
-  bool absolute_arc_centre_ = false;
-  ArcPlane plane_ = gcode::plane_xy;
-  Motion motion_ = Motion::none;
-  gcode::CommandWord other_motion_{};
-  double feed_ = 0.0;  // [mm/s]
-  bool feed_set_ = false;
+  Modal modal_;
   bool feed_warned_ = false;
   double feed_factor_ = 1.0;           // M220 S / 100 [-]
   double flow_ = 1.0;                  // M221 S / 100 [-]
