@@ -256,17 +256,9 @@ bool takes_text(std::int32_t m_code10) {
   }
 }
 
-}  // namespace
-
-const char* evaluate_expression(std::string_view text, double& value, std::size_t& used) {
-  ExpressionParser parser(text);
-  const char* error = parser.parse_bracket(value);
-  used = parser.position();
-  if (error == nullptr && !std::isfinite(value)) return "expression is not finite";
-  return error;
-}
-
-void lex_line(std::string_view line, LexedLine& out) {
+// Every field of `out` as for an empty line; the parameter values and columns stay, as they mean
+// nothing while their state is absent.
+void clear(LexedLine& out) {
   out.state.fill(WordState::absent);
   out.command_count = 0;
   out.word_count = 0;
@@ -280,144 +272,205 @@ void lex_line(std::string_view line, LexedLine& out) {
   out.problem = nullptr;
   out.problem_column = 0;
   out.problem_length = 0;
+}
 
+// The first character after leading blanks and a block delete '/' (the switch is off, so the
+// line runs).
+std::size_t line_start(std::string_view line) {
   const std::size_t n = line.size();
   std::size_t i = 0;
   while (i < n && is_blank(line[i])) ++i;
-  if (i < n && line[i] == '/') ++i;  // block delete: the switch is off, the line runs
+  if (i < n && line[i] == '/') ++i;
   while (i < n && is_blank(line[i])) ++i;
-  if (i < n && line[i] == '%') {
+  return i;
+}
+
+// Past the '(' comment at line[i]; an unclosed one runs to the end of the line.
+std::size_t skip_comment(std::string_view line, std::size_t i, LexedLine& out) {
+  const std::size_t n = line.size();
+  const void* close = std::memchr(line.data() + i + 1, ')', n - i - 1);
+  if (close == nullptr) {
+    out.unclosed_comment = true;
+    return n;
+  }
+  return static_cast<std::size_t>(static_cast<const char*>(close) - line.data()) + 1;
+}
+
+// Past the quoted text at line[i] (Klipper's and Marlin's string arguments), to the end of the
+// line when it is not closed.
+std::size_t skip_quoted(std::string_view line, std::size_t i) {
+  const std::size_t n = line.size();
+  const void* close = std::memchr(line.data() + i + 1, '"', n - i - 1);
+  return close == nullptr
+             ? n
+             : static_cast<std::size_t>(static_cast<const char*>(close) - line.data()) + 1;
+}
+
+// Checks the '*' checksum at line[i] (RepRap: the XOR of every byte before it, up to four
+// digits after it) and returns the position after it.
+std::size_t read_checksum(std::string_view line, std::size_t i, LexedLine& out) {
+  const std::size_t n = line.size();
+  unsigned sum = 0;
+  for (std::size_t k = 0; k < i; ++k) sum ^= static_cast<unsigned char>(line[k]);
+  out.checksum_present = true;
+  out.checksum_column = static_cast<std::uint32_t>(i + 1);
+  std::size_t j = i + 1;
+  while (j < n && is_blank(line[j])) ++j;
+  std::size_t k = j;
+  unsigned given = 0;
+  while (k < n && is_digit(line[k]) && k - j < 4) given = given * 10 + (line[k++] - '0');
+  out.checksum_ok = k > j && given == sum;
+  return k > j ? k : i + 1;
+}
+
+// The value after a word's letter.
+struct WordValue {
+  double value = 0.0;                     // the number, when state is value
+  WordState state = WordState::no_value;  // what was seen
+  std::size_t end = 0;                    // one past the value's text
+};
+
+// Reads the value starting at line[i] of the word whose letter is at line[word_begin]: a
+// bracketed expression, a '#' parameter (not evaluated: the rest of the line is skipped) or a
+// number, or nothing.
+WordValue read_word_value(std::string_view line, std::size_t word_begin, std::size_t i,
+                          LexedLine& out) {
+  const std::size_t n = line.size();
+  WordValue v;
+  v.end = i;
+  if (i < n && line[i] == '[') {
+    std::size_t used = 0;
+    const char* error = evaluate_expression(line.substr(i), v.value, used);
+    if (error == nullptr) {
+      v.state = WordState::value;
+      v.end = i + used;
+    } else {
+      v.state = WordState::unevaluable;
+      set_problem(out, error, word_begin, i + used + 1 <= n ? i + used + 1 : n);
+      // The rest of an expression we could not read is not more words.
+      const std::size_t close = line.find(']', i + used);
+      v.end = close == std::string_view::npos ? n : close + 1;
+    }
+  } else if (i < n && line[i] == '#') {
+    v.state = WordState::unevaluable;
+    set_problem(out, "parameters ('#') cannot be evaluated", word_begin, token_end(line, i));
+    v.end = n;
+  } else {
+    std::size_t end = 0;
+    if (scan_number(line, i, end, v.value)) {
+      v.state = WordState::value;
+      if (end < n && (is_digit(line[end]) || line[end] == '.')) {
+        set_problem(out, "malformed number", word_begin, token_end(line, end));
+        v.state = WordState::unevaluable;
+        end = token_end(line, end);
+      }
+      v.end = end;
+    } else if (i < n && (line[i] == '+' || line[i] == '-' || line[i] == '.')) {
+      set_problem(out, "malformed number", word_begin, token_end(line, i));
+      v.state = WordState::unevaluable;
+      v.end = token_end(line, i);
+    }
+  }
+  return v;
+}
+
+// Stores the word `letter` `v` that starts at word_begin: a command (G, M, T), a line number
+// (ignored) or a parameter. Returns where lexing goes on, the line's end after an M code that
+// takes the rest of the line as text.
+std::size_t store_word(std::string_view line, char letter, std::size_t word_begin,
+                       const WordValue& v, LexedLine& out) {
+  if (letter == 'G' || letter == 'M' || letter == 'T') {
+    if (v.state != WordState::value) {
+      set_problem(out, "command letter without a number", word_begin, v.end);
+      return v.end;
+    }
+    if (out.command_count < LexedLine::max_commands)
+      out.commands[out.command_count++] = {letter,
+                                           static_cast<std::int32_t>(std::lround(v.value * 10.0)),
+                                           static_cast<std::uint32_t>(word_begin + 1),
+                                           static_cast<std::uint32_t>(v.end - word_begin)};
+    if (letter == 'M' && takes_text(out.commands[out.command_count - 1].code10)) return line.size();
+    return v.end;
+  }
+  if (letter == 'N') return v.end;  // line numbers carry no meaning for the path
+  const int index = letter - 'A';
+  if (v.state == WordState::no_value)
+    set_problem(out, "letter without a number", word_begin, word_begin + 1);
+  out.state[index] = v.state;
+  out.value[index] = v.value;
+  out.column[index] = static_cast<std::uint32_t>(word_begin + 1);
+  return v.end;
+}
+
+// Lexes the word whose letter is at line[i] and returns the position after it; the line's end
+// after a word that ends lexing (an extended command, an O word).
+std::size_t lex_word(std::string_view line, std::size_t i, LexedLine& out) {
+  const std::size_t n = line.size();
+  const char letter = to_upper(line[i]);
+  const std::size_t word_begin = i;
+  if (out.word_count == 0 || (out.command_count == 0 && letter != 'N')) {
+    std::size_t end = 0;
+    if (is_extended_command(line, i, end)) {
+      if (out.command_count < LexedLine::max_commands)
+        out.commands[out.command_count++] = {'@', 0, static_cast<std::uint32_t>(i + 1),
+                                             static_cast<std::uint32_t>(end - i)};
+      ++out.word_count;
+      return n;
+    }
+  }
+  if (letter == 'O' && out.command_count == 0) {
+    out.o_word = true;
+    ++out.word_count;
+    return n;
+  }
+  ++out.word_count;
+  ++i;
+  while (i < n && (line[i] == ' ' || line[i] == '\t')) ++i;
+  return store_word(line, letter, word_begin, read_word_value(line, word_begin, i, out), out);
+}
+
+// Lexes what starts at line[i] (blank, comment, checksum, parameter, quoted text or word) and
+// returns the position after it; the line's end when nothing after it is words.
+std::size_t lex_token(std::string_view line, std::size_t i, LexedLine& out) {
+  const std::size_t n = line.size();
+  const char c = line[i];
+  if (is_blank(c)) return i + 1;
+  if (c == ';') return n;
+  if (c == '(') return skip_comment(line, i, out);
+  if (c == '*') return read_checksum(line, i, out);
+  if (c == '#') {
+    if (out.word_count == 0)
+      out.parameter_line = true;
+    else
+      set_problem(out, "parameters ('#') cannot be evaluated", i, token_end(line, i));
+    return n;
+  }
+  if (c == '"') return skip_quoted(line, i);
+  if (!is_alpha(c)) {
+    set_problem(out, "unexpected character", i, token_end(line, i));
+    return i + 1;
+  }
+  return lex_word(line, i, out);
+}
+
+}  // namespace
+
+const char* evaluate_expression(std::string_view text, double& value, std::size_t& used) {
+  ExpressionParser parser(text);
+  const char* error = parser.parse_bracket(value);
+  used = parser.position();
+  if (error == nullptr && !std::isfinite(value)) return "expression is not finite";
+  return error;
+}
+
+void lex_line(std::string_view line, LexedLine& out) {
+  clear(out);
+  std::size_t i = line_start(line);
+  if (i < line.size() && line[i] == '%') {
     out.program_marker = true;
     return;
   }
-
-  while (i < n) {
-    const char c = line[i];
-    if (is_blank(c)) {
-      ++i;
-      continue;
-    }
-    if (c == ';') break;
-    if (c == '(') {
-      const void* close = std::memchr(line.data() + i + 1, ')', n - i - 1);
-      if (close == nullptr) {
-        out.unclosed_comment = true;
-        break;
-      }
-      i = static_cast<std::size_t>(static_cast<const char*>(close) - line.data()) + 1;
-      continue;
-    }
-    if (c == '*') {
-      unsigned sum = 0;
-      for (std::size_t k = 0; k < i; ++k) sum ^= static_cast<unsigned char>(line[k]);
-      out.checksum_present = true;
-      out.checksum_column = static_cast<std::uint32_t>(i + 1);
-      std::size_t j = i + 1;
-      while (j < n && is_blank(line[j])) ++j;
-      std::size_t k = j;
-      unsigned given = 0;
-      while (k < n && is_digit(line[k]) && k - j < 4) given = given * 10 + (line[k++] - '0');
-      out.checksum_ok = k > j && given == sum;
-      i = k > j ? k : i + 1;
-      continue;
-    }
-    if (c == '#') {
-      if (out.word_count == 0) {
-        out.parameter_line = true;
-        return;
-      }
-      set_problem(out, "parameters ('#') cannot be evaluated", i, token_end(line, i));
-      break;
-    }
-    if (c == '"') {
-      const void* close = std::memchr(line.data() + i + 1, '"', n - i - 1);
-      i = close == nullptr
-              ? n
-              : static_cast<std::size_t>(static_cast<const char*>(close) - line.data()) + 1;
-      continue;
-    }
-    if (!is_alpha(c)) {
-      set_problem(out, "unexpected character", i, token_end(line, i));
-      ++i;
-      continue;
-    }
-
-    const char letter = to_upper(c);
-    const std::size_t word_begin = i;
-    if (out.word_count == 0 || (out.command_count == 0 && letter != 'N')) {
-      std::size_t end = 0;
-      if (is_extended_command(line, i, end)) {
-        if (out.command_count < LexedLine::max_commands)
-          out.commands[out.command_count++] = {'@', 0, static_cast<std::uint32_t>(i + 1),
-                                               static_cast<std::uint32_t>(end - i)};
-        ++out.word_count;
-        return;
-      }
-    }
-    if (letter == 'O' && out.command_count == 0) {
-      out.o_word = true;
-      ++out.word_count;
-      return;
-    }
-    ++out.word_count;
-    ++i;
-    while (i < n && (line[i] == ' ' || line[i] == '\t')) ++i;
-    double value = 0.0;
-    WordState state = WordState::no_value;
-    if (i < n && line[i] == '[') {
-      std::size_t used = 0;
-      const char* error = evaluate_expression(line.substr(i), value, used);
-      if (error == nullptr) {
-        state = WordState::value;
-        i += used;
-      } else {
-        state = WordState::unevaluable;
-        set_problem(out, error, word_begin, i + used + 1 <= n ? i + used + 1 : n);
-        // The rest of an expression we could not read is not more words.
-        const std::size_t close = line.find(']', i + used);
-        i = close == std::string_view::npos ? n : close + 1;
-      }
-    } else if (i < n && line[i] == '#') {
-      state = WordState::unevaluable;
-      set_problem(out, "parameters ('#') cannot be evaluated", word_begin, token_end(line, i));
-      i = n;
-    } else {
-      std::size_t end = 0;
-      if (scan_number(line, i, end, value)) {
-        state = WordState::value;
-        if (end < n && (is_digit(line[end]) || line[end] == '.')) {
-          set_problem(out, "malformed number", word_begin, token_end(line, end));
-          state = WordState::unevaluable;
-          end = token_end(line, end);
-        }
-        i = end;
-      } else if (i < n && (line[i] == '+' || line[i] == '-' || line[i] == '.')) {
-        set_problem(out, "malformed number", word_begin, token_end(line, i));
-        state = WordState::unevaluable;
-        i = token_end(line, i);
-      }
-    }
-
-    if (letter == 'G' || letter == 'M' || letter == 'T') {
-      if (state != WordState::value) {
-        set_problem(out, "command letter without a number", word_begin, i);
-        continue;
-      }
-      if (out.command_count < LexedLine::max_commands)
-        out.commands[out.command_count++] = {
-            letter, static_cast<std::int32_t>(std::lround(value * 10.0)),
-            static_cast<std::uint32_t>(word_begin + 1), static_cast<std::uint32_t>(i - word_begin)};
-      if (letter == 'M' && takes_text(out.commands[out.command_count - 1].code10)) return;
-      continue;
-    }
-    if (letter == 'N') continue;  // line numbers carry no meaning for the path
-    const int index = letter - 'A';
-    if (state == WordState::no_value)
-      set_problem(out, "letter without a number", word_begin, word_begin + 1);
-    out.state[index] = state;
-    out.value[index] = value;
-    out.column[index] = static_cast<std::uint32_t>(word_begin + 1);
-  }
+  while (i < line.size()) i = lex_token(line, i, out);
 }
 
 }  // namespace steadyfeed::gcode
