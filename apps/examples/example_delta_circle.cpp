@@ -11,6 +11,7 @@
 #include "steadyfeed/plan/path_samples.hpp"
 #include "steadyfeed/plan/speed_choice.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/io/config.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
 
 namespace {

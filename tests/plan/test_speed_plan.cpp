@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "steadyfeed/core/cartesian.hpp"
+#include "steadyfeed/plan/binding_samples.hpp"
 #include "steadyfeed/plan/feed_planner.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
