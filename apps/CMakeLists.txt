@@ -23,3 +23,8 @@ steadyfeed_set_warnings(example_paper)
 add_executable(example_delta_circle examples/example_delta_circle.cpp)
 target_link_libraries(example_delta_circle PRIVATE steadyfeed::steadyfeed)
 steadyfeed_set_warnings(example_delta_circle)
+
+# Example: the README's library example, the tick API through a delta.
+add_executable(example_tick_api examples/example_tick_api.cpp)
+target_link_libraries(example_tick_api PRIVATE steadyfeed::core)
+steadyfeed_set_warnings(example_tick_api)

@@ -10,6 +10,7 @@
 #include "steadyfeed/io/machine_setup.hpp"
 #include "steadyfeed/plan/checks.hpp"
 #include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/plan/polyline_split.hpp"
 
 namespace steadyfeed {
 

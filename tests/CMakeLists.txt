@@ -93,3 +93,9 @@ steadyfeed_set_warnings(core_headers_alone)
 add_test(NAME core_headers_include_no_strings
   COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${PROJECT_SOURCE_DIR}/include/steadyfeed/core
           -P ${CMAKE_CURRENT_SOURCE_DIR}/core/check_core_includes.cmake)
+
+# The README's library example runs to the end of its path.
+if(TARGET example_tick_api)
+  add_test(NAME example_tick_api COMMAND example_tick_api)
+  set_tests_properties(example_tick_api PROPERTIES PASS_REGULAR_EXPRESSION "finished at rest")
+endif()

@@ -6,8 +6,12 @@
 #include <cstdio>
 #include <vector>
 
-#include "steadyfeed/plan/feasibility.hpp"
+#include "steadyfeed/plan/limit_scan.hpp"
+#include "steadyfeed/plan/max_speed.hpp"
+#include "steadyfeed/plan/path_samples.hpp"
+#include "steadyfeed/plan/speed_choice.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/io/config.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
 
 namespace {
@@ -46,7 +50,10 @@ int main() {
   const MachineConfig machine;  // default limits of the shipped configuration
   const MachineLimits limits{machine.max_joint_velocity, machine.max_joint_acceleration,
                              machine.max_acceleration, machine.max_speed};
-  const MotionSettings motion{5.0, 100.0, 1e-3};
+  MotionSettings motion;
+  motion.speed = 5.0;           // mm/s
+  motion.acceleration = 100.0;  // mm/s^2
+  motion.servo_period = 1e-3;   // s
 
   std::printf("72-gon R = 20 mm, parabola blends delta = 0.45 mm: %zu segments, %.3f mm\n",
               path.size(), path.length());

@@ -69,7 +69,10 @@ int main() {
   const double paper[] = {0.14, 0.27, 0.22};
   int i = 0;
   for (double v : {5.0, 10.0, 20.0}) {
-    const MotionSettings m{v, 100.0, 1e-3};
+    MotionSettings m;
+    m.speed = v;              // mm/s
+    m.acceleration = 100.0;  // mm/s^2
+    m.servo_period = 1e-3;   // s
     std::printf("  %8.0f %12.2f %12.5f %12.2e\n", v, paper[i++],
                 100 * ripple(four, m, StepperMode::taylor),
                 100 * ripple(four, m, StepperMode::exact));
