@@ -12,6 +12,7 @@
 
 #include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
+#include "steadyfeed/plan/speed_policy.hpp"
 #include "steadyfeed/core/stepper.hpp"
 
 namespace steadyfeed {
@@ -20,15 +21,6 @@ namespace steadyfeed {
 enum class Kinematics {
   delta,      // linear delta: three vertical carriages, towers A, B, C
   cartesian,  // joints are the x, y, z axes
-};
-
-// How the speed along a run is chosen.
-enum class SpeedPolicy {
-  // Each stretch at its requested feed wherever every machine limit allows it, slower only
-  // around what needs it (run_speed_plan.hpp); constant through blends.
-  profile,
-  fixed,         // one speed per run, the run's lowest requested feed; infeasible runs reported
-  max_feasible,  // one speed per run: the highest up to that feed the machine limits allow
 };
 
 // Setpoint stream format.

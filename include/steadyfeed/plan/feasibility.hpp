@@ -34,11 +34,11 @@
 #include <type_traits>
 #include <vector>
 
-#include "steadyfeed/io/config.hpp"
-#include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/core/kinematics.hpp"
 #include "steadyfeed/core/motion_profile.hpp"
 #include "steadyfeed/core/path.hpp"
+#include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/plan/speed_policy.hpp"
 
 namespace steadyfeed {
 
