@@ -88,8 +88,7 @@ planner:
   # Speed floor of fixed and max_feasible: a corner that needs a lower speed becomes an exact
   # stop [mm/s], >= 0. The profile policy slows down for such a corner instead.
   min_corner_speed: 1
-  # Turn angle at or above which a corner is a reversal, stopped without a blend [deg],
-  # in (0, 180].
+  # Turn angle above which a corner is a reversal, stopped without a blend [deg], in (0, 180].
   reversal_angle: 175
   # Turn angle below which consecutive edges count as collinear, not blended [deg], in [0, 180),
   # below reversal_angle.

@@ -17,7 +17,8 @@
 namespace steadyfeed {
 
 // Geometry and calibration of a linear delta. The defaults describe a plausible printer (bed of
-// about 120 mm radius) so that tests and examples need not invent one.
+// about 120 mm radius) so that tests and examples need not invent one; they are the defaults of
+// the configuration's machine keys (config/default.yaml), which fill this struct.
 struct LinearDeltaGeometry {
   double delta_radius = 105.0;  // R [mm]: horizontal tower-to-centre distance, effector offset out
   double arm_length = 250.0;    // L [mm]: diagonal rod, joint centre to joint centre
@@ -30,7 +31,7 @@ struct LinearDeltaGeometry {
   std::array<double, 3> arm_length_trim = {0.0, 0.0, 0.0};  // added to L per tower [mm]
   std::array<double, 3> carriage_offset = {0.0, 0.0, 0.0};  // endstop offsets added to q_i [mm]
   double carriage_min = 0.0;    // lowest commanded carriage height q_i, offset included [mm]
-  double carriage_max = 600.0;  // highest commanded carriage height q_i, offset included [mm]
+  double carriage_max = 550.0;  // highest commanded carriage height q_i, offset included [mm]
   double min_arm_angle = 20.0;  // arm vs horizontal [deg]; flatter arms lose stiffness and reach
   // Tool bounds, checked at path vertices (move end points, as Klipper checks them) by
   // workspace(), not per tick; infinite values check nothing.

@@ -11,10 +11,12 @@
 namespace steadyfeed {
 
 // What the caller asks of a run's motion.
+// The defaults are those of the configuration (config/default.yaml: planner.acceleration and
+// planner.servo_period; the speed is that of point lists when planner.speed is unset).
 struct MotionSettings {
-  double speed = 10.0;          // cruise speed v_c [mm/s], > 0
-  double acceleration = 100.0;  // ramp acceleration a [mm/s^2], > 0
-  double servo_period = 1e-3;   // time between setpoints Ts [s], > 0
+  double speed = 40.0;           // cruise speed v_c [mm/s], > 0
+  double acceleration = 1000.0;  // ramp acceleration a [mm/s^2], > 0
+  double servo_period = 1e-3;    // time between setpoints Ts [s], > 0
 };
 
 // The first setting that is not a positive finite number, as a message; null when all are

@@ -29,12 +29,13 @@ enum class BlendSizing : std::uint8_t {
   tolerance,  // largest allowed distance between the path and the vertex [mm]
 };
 
-// Blend settings for a vertex, or for all vertices.
+// Blend settings for a vertex, or for all vertices: keys planner.blend.* of the configuration,
+// whose defaults these are (a 0.05 mm tolerance; planner.blend.delta sets sizing delta).
 struct BlendSettings {
-  BlendShape shape = BlendShape::parabola;  // blend geometry
-  BlendSizing sizing = BlendSizing::delta;  // meaning of `size`
-  double size = 1.0;                        // delta or tolerance [mm], > 0
-  double weight = 2.0;                      // middle weight for BlendShape::rational, 0..1e6 [-]
+  BlendShape shape = BlendShape::parabola;      // blend geometry
+  BlendSizing sizing = BlendSizing::tolerance;  // meaning of `size`
+  double size = 0.05;                           // delta or tolerance [mm], > 0
+  double weight = 2.0;  // middle weight for BlendShape::rational, 0..max_blend_weight [-]
 };
 
 // A per-vertex exception to the global blend settings (the paper's "different accuracies at
@@ -52,13 +53,15 @@ inline constexpr double max_blend_weight = 1e6;
 // Largest accepted coordinate magnitude [mm] (1000 km): keeps every length finite.
 inline constexpr double max_coordinate = 1e9;
 
-// Everything build_paths() needs besides the points.
+// Everything build_paths() needs besides the points; the defaults are those of the
+// configuration's planner keys (config/default.yaml).
 struct PathSettings {
   BlendSettings blend;                   // global blend settings
   std::vector<BlendOverride> overrides;  // per-vertex settings
   double merge_distance = 1e-9;          // consecutive points closer than this are merged [mm]
-  double collinear_angle_deg = 1e-7;     // turning angles below this get no blend [deg]
-  double reversal_angle_deg = 175.0;     // turning angles above this split the path [deg]
+  double collinear_angle_deg = 0.01;     // turning angles below this get no blend [deg]
+  // Turning angles strictly above this are reversals: exact stops that split the path [deg].
+  double reversal_angle_deg = 175.0;
 };
 
 // What build_paths() did besides the segments.
