@@ -9,9 +9,12 @@ machine:
   kinematics: delta
   # Carriage arm joint to centre, horizontally, minus the effector joint offset [mm], > 0.
   delta_radius: 105
-  # Diagonal rod length, joint to joint [mm], > 0 and longer than delta_radius.
+  # Diagonal rod length, joint to joint [mm], > 0. Each tower's arm (with its trim) must reach
+  # the centre steeper than min_arm_angle: delta_radius + trim < (arm_length + trim) times
+  # cos(min_arm_angle).
   arm_length: 250
-  # Angles of towers A, B, C about the centre, counter-clockwise from +x [deg] (Marlin/Klipper).
+  # Angles of towers A, B, C about the centre, counter-clockwise from +x [deg] (Marlin/Klipper),
+  # with their trims not (nearly) on one line.
   tower_angles: [210, 330, 90]
   # Per-tower correction added to delta_radius, towers A, B, C [mm].
   tower_radius_trim: [0, 0, 0]

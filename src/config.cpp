@@ -15,49 +15,13 @@
 #include <map>
 #include <sstream>
 
+#include "steadyfeed/io/machine_setup.hpp"
 #include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed {
 
-bool operator==(const MachineConfig& a, const MachineConfig& b) {
-  return a.kinematics == b.kinematics && a.delta_radius == b.delta_radius &&
-         a.arm_length == b.arm_length && a.tower_angles == b.tower_angles &&
-         a.tower_radius_trim == b.tower_radius_trim && a.tower_angle_trim == b.tower_angle_trim &&
-         a.arm_length_trim == b.arm_length_trim && a.carriage_offsets == b.carriage_offsets &&
-         a.carriage_min == b.carriage_min && a.carriage_max == b.carriage_max &&
-         a.min_arm_angle == b.min_arm_angle && a.max_joint_velocity == b.max_joint_velocity &&
-         a.max_joint_acceleration == b.max_joint_acceleration &&
-         a.max_acceleration == b.max_acceleration && a.max_speed == b.max_speed &&
-         a.print_radius == b.print_radius && a.minimum_z_position == b.minimum_z_position &&
-         a.position_endstop == b.position_endstop && a.home_position == b.home_position &&
-         a.position_min == b.position_min && a.position_max == b.position_max;
-}
-
-bool operator==(const BlendConfig& a, const BlendConfig& b) {
-  return a.shape == b.shape && a.delta == b.delta && a.tolerance == b.tolerance &&
-         a.weight == b.weight;
-}
-
-bool operator==(const PlannerConfig& a, const PlannerConfig& b) {
-  return a.servo_period == b.servo_period && a.speed == b.speed &&
-         a.acceleration == b.acceleration && a.travel_speed == b.travel_speed &&
-         a.stepper == b.stepper && a.speed_policy == b.speed_policy &&
-         a.min_corner_speed == b.min_corner_speed && a.reversal_angle == b.reversal_angle &&
-         a.collinear_angle == b.collinear_angle && a.merge_distance == b.merge_distance &&
-         a.blend == b.blend;
-}
-
-bool operator==(const GcodeConfig& a, const GcodeConfig& b) {
-  return a.arc_tolerance == b.arc_tolerance && a.skip_malformed == b.skip_malformed;
-}
-
-bool operator==(const OutputConfig& a, const OutputConfig& b) {
-  return a.format == b.format && a.direct_io == b.direct_io;
-}
-
 bool operator==(const Config& a, const Config& b) {
-  return a.machine == b.machine && a.planner == b.planner && a.gcode == b.gcode &&
-         a.output == b.output;
+  return flatten(a) == flatten(b);
 }
 
 Config default_config() {
@@ -261,23 +225,66 @@ Entry enum_entry(std::string key, Field field, std::vector<std::pair<std::string
   return entry;
 }
 
-// A number that may be unset; `null` (from apply_setting or --set) unsets it.
+// A bound that may be unset, stored as the infinite `unbounded` value meaning "no bound" (the
+// library's own default); `null` (from apply_setting or --set) unsets it.
 template <class Field>
-Entry optional_number_entry(std::string key, Field field, Range range, const char* unit) {
+Entry bound_entry(std::string key, Field field, Range range, const char* unit, double unbounded) {
   Entry entry;
   entry.key = key;
-  entry.set = [key, field, range, unit](Config& config, const YAML::Node& node,
-                                        const Origin& origin) {
+  entry.set = [key, field, range, unit, unbounded](Config& config, const YAML::Node& node,
+                                                   const Origin& origin) {
     if (node.IsNull()) {
-      field(config).reset();
+      field(config) = unbounded;
       return;
     }
     const double value = parse_number(node, key, origin);
     check_range(value, range, unit, key, origin.at(node));
     field(config) = value;
   };
-  entry.text = [field](const Config& config) {
-    return field(config) ? number_text(*field(config)) : std::string("null");
+  entry.text = [field, unbounded](const Config& config) {
+    return field(config) == unbounded ? std::string("null") : number_text(field(config));
+  };
+  return entry;
+}
+
+// planner.speed: set, it replaces the F of extrusion moves; unset (`null`), point lists and demos
+// run at the default MotionSettings speed.
+Entry planner_speed_entry() {
+  Entry entry;
+  entry.key = "planner.speed";
+  entry.set = [key = entry.key](Config& config, const YAML::Node& node, const Origin& origin) {
+    ProgramSettings& planner = config.planner;
+    if (node.IsNull()) {
+      planner.motion.speed = MotionSettings{}.speed;
+      planner.speed_overrides_feed = false;
+      return;
+    }
+    const double value = parse_number(node, key, origin);
+    check_range(value, kPositive, "[mm/s]", key, origin.at(node));
+    planner.motion.speed = value;
+    planner.speed_overrides_feed = true;
+  };
+  entry.text = [](const Config& config) {
+    const ProgramSettings& planner = config.planner;
+    return planner.speed_overrides_feed ? number_text(planner.motion.speed) : std::string("null");
+  };
+  return entry;
+}
+
+// planner.blend.delta and planner.blend.tolerance: the one given sets BlendSettings::sizing, so
+// that setting one clears the other; the other prints as `null`.
+Entry blend_size_entry(std::string key, BlendSizing sizing) {
+  Entry entry;
+  entry.key = key;
+  entry.set = [key, sizing](Config& config, const YAML::Node& node, const Origin& origin) {
+    const double value = parse_number(node, key, origin);
+    check_range(value, kPositive, "[mm]", key, origin.at(node));
+    config.planner.path.blend.size = value;
+    config.planner.path.blend.sizing = sizing;
+  };
+  entry.text = [sizing](const Config& config) {
+    const BlendSettings& blend = config.planner.path.blend;
+    return blend.sizing == sizing ? number_text(blend.size) : std::string("null");
   };
   return entry;
 }
@@ -286,7 +293,7 @@ Entry optional_number_entry(std::string key, Field field, Range range, const cha
 template <class Field>
 Entry optional_list_entry(std::string key, Field field, Range range, const char* unit) {
   Entry entry = list_entry(
-      key, [](auto& c) -> auto& { return c.machine.tower_angles; }, range, unit);
+      key, [](auto& c) -> auto& { return c.machine.delta.tower_angle; }, range, unit);
   const auto set_list = entry.set;
   entry.set = [field, set_list](Config& config, const YAML::Node& node, const Origin& origin) {
     if (node.IsNull()) {
@@ -296,30 +303,13 @@ Entry optional_list_entry(std::string key, Field field, Range range, const char*
     // Parse through the plain list entry on a scratch copy, then move the values over.
     Config scratch = config;
     set_list(scratch, node, origin);
-    field(config) = scratch.machine.tower_angles;
+    field(config) = scratch.machine.delta.tower_angle;
   };
   entry.text = [field](const Config& config) {
     if (!field(config)) return std::string("null");
     const std::array<double, 3>& values = *field(config);
     return "[" + number_text(values[0]) + ", " + number_text(values[1]) + ", " +
            number_text(values[2]) + "]";
-  };
-  return entry;
-}
-
-// planner.blend.delta and planner.blend.tolerance: setting one clears the other.
-template <class Field, class Other>
-Entry blend_size_entry(std::string key, Field field, Other other) {
-  Entry entry;
-  entry.key = key;
-  entry.set = [key, field, other](Config& config, const YAML::Node& node, const Origin& origin) {
-    const double value = parse_number(node, key, origin);
-    check_range(value, kPositive, "[mm]", key, origin.at(node));
-    field(config) = value;
-    other(config).reset();
-  };
-  entry.text = [field](const Config& config) {
-    return field(config) ? number_text(*field(config)) : std::string("null");
   };
   return entry;
 }
@@ -331,53 +321,54 @@ const std::vector<Entry>& entries() {
         "machine.kinematics", [](auto& c) -> auto& { return c.machine.kinematics; },
         {{"delta", Kinematics::delta}, {"cartesian", Kinematics::cartesian}}));
     t.push_back(number_entry(
-        "machine.delta_radius", [](auto& c) -> auto& { return c.machine.delta_radius; }, kPositive,
-        "[mm]"));
+        "machine.delta_radius", [](auto& c) -> auto& { return c.machine.delta.delta_radius; },
+        kPositive, "[mm]"));
     t.push_back(number_entry(
-        "machine.arm_length", [](auto& c) -> auto& { return c.machine.arm_length; }, kPositive,
-        "[mm]"));
+        "machine.arm_length", [](auto& c) -> auto& { return c.machine.delta.arm_length; },
+        kPositive, "[mm]"));
     t.push_back(list_entry(
-        "machine.tower_angles", [](auto& c) -> auto& { return c.machine.tower_angles; }, kAnyValue,
-        "[deg]"));
-    t.push_back(list_entry(
-        "machine.tower_radius_trim", [](auto& c) -> auto& { return c.machine.tower_radius_trim; },
-        kAnyValue, "[mm]"));
-    t.push_back(list_entry(
-        "machine.tower_angle_trim", [](auto& c) -> auto& { return c.machine.tower_angle_trim; },
+        "machine.tower_angles", [](auto& c) -> auto& { return c.machine.delta.tower_angle; },
         kAnyValue, "[deg]"));
     t.push_back(list_entry(
-        "machine.arm_length_trim", [](auto& c) -> auto& { return c.machine.arm_length_trim; },
+        "machine.tower_radius_trim", [](auto& c) -> auto& { return c.machine.delta.radius_trim; },
         kAnyValue, "[mm]"));
     t.push_back(list_entry(
-        "machine.carriage_offsets", [](auto& c) -> auto& { return c.machine.carriage_offsets; },
+        "machine.tower_angle_trim", [](auto& c) -> auto& { return c.machine.delta.angle_trim; },
+        kAnyValue, "[deg]"));
+    t.push_back(list_entry(
+        "machine.arm_length_trim", [](auto& c) -> auto& { return c.machine.delta.arm_length_trim; },
+        kAnyValue, "[mm]"));
+    t.push_back(list_entry(
+        "machine.carriage_offsets",
+        [](auto& c) -> auto& { return c.machine.delta.carriage_offset; }, kAnyValue, "[mm]"));
+    t.push_back(number_entry(
+        "machine.carriage_min", [](auto& c) -> auto& { return c.machine.delta.carriage_min; },
         kAnyValue, "[mm]"));
     t.push_back(number_entry(
-        "machine.carriage_min", [](auto& c) -> auto& { return c.machine.carriage_min; }, kAnyValue,
-        "[mm]"));
+        "machine.carriage_max", [](auto& c) -> auto& { return c.machine.delta.carriage_max; },
+        kAnyValue, "[mm]"));
     t.push_back(number_entry(
-        "machine.carriage_max", [](auto& c) -> auto& { return c.machine.carriage_max; }, kAnyValue,
-        "[mm]"));
-    t.push_back(number_entry(
-        "machine.min_arm_angle", [](auto& c) -> auto& { return c.machine.min_arm_angle; },
+        "machine.min_arm_angle", [](auto& c) -> auto& { return c.machine.delta.min_arm_angle; },
         Range{0.0, 90.0, false, true}, "[deg]"));
     t.push_back(number_entry(
-        "machine.max_joint_velocity", [](auto& c) -> auto& { return c.machine.max_joint_velocity; },
-        kPositive, "[mm/s]"));
+        "machine.max_joint_velocity",
+        [](auto& c) -> auto& { return c.machine.limits.max_joint_velocity; }, kPositive, "[mm/s]"));
     t.push_back(number_entry(
         "machine.max_joint_acceleration",
-        [](auto& c) -> auto& { return c.machine.max_joint_acceleration; }, kPositive, "[mm/s^2]"));
+        [](auto& c) -> auto& { return c.machine.limits.max_joint_acceleration; }, kPositive,
+        "[mm/s^2]"));
     t.push_back(number_entry(
-        "machine.max_acceleration", [](auto& c) -> auto& { return c.machine.max_acceleration; },
-        kPositive, "[mm/s^2]"));
+        "machine.max_acceleration",
+        [](auto& c) -> auto& { return c.machine.limits.max_acceleration; }, kPositive, "[mm/s^2]"));
     t.push_back(number_entry(
-        "machine.max_speed", [](auto& c) -> auto& { return c.machine.max_speed; }, kPositive,
+        "machine.max_speed", [](auto& c) -> auto& { return c.machine.limits.max_speed; }, kPositive,
         "[mm/s]"));
-    t.push_back(optional_number_entry(
-        "machine.print_radius", [](auto& c) -> auto& { return c.machine.print_radius; }, kPositive,
-        "[mm]"));
-    t.push_back(optional_number_entry(
-        "machine.minimum_z_position", [](auto& c) -> auto& { return c.machine.minimum_z_position; },
-        kAnyValue, "[mm]"));
+    t.push_back(bound_entry(
+        "machine.print_radius", [](auto& c) -> auto& { return c.machine.delta.print_radius; },
+        kPositive, "[mm]", kInfinity));
+    t.push_back(bound_entry(
+        "machine.minimum_z_position", [](auto& c) -> auto& { return c.machine.delta.min_z; },
+        kAnyValue, "[mm]", -kInfinity));
     t.push_back(optional_list_entry(
         "machine.position_endstop", [](auto& c) -> auto& { return c.machine.position_endstop; },
         kAnyValue, "[mm]"));
@@ -391,13 +382,12 @@ const std::vector<Entry>& entries() {
         "machine.position_max", [](auto& c) -> auto& { return c.machine.position_max; }, kAnyValue,
         "[mm]"));
     t.push_back(number_entry(
-        "planner.servo_period", [](auto& c) -> auto& { return c.planner.servo_period; }, kPositive,
-        "[s]"));
-    t.push_back(optional_number_entry(
-        "planner.speed", [](auto& c) -> auto& { return c.planner.speed; }, kPositive, "[mm/s]"));
+        "planner.servo_period", [](auto& c) -> auto& { return c.planner.motion.servo_period; },
+        kPositive, "[s]"));
+    t.push_back(planner_speed_entry());
     t.push_back(number_entry(
-        "planner.acceleration", [](auto& c) -> auto& { return c.planner.acceleration; }, kPositive,
-        "[mm/s^2]"));
+        "planner.acceleration", [](auto& c) -> auto& { return c.planner.motion.acceleration; },
+        kPositive, "[mm/s^2]"));
     t.push_back(number_entry(
         "planner.travel_speed", [](auto& c) -> auto& { return c.planner.travel_speed; }, kPositive,
         "[mm/s]"));
@@ -413,31 +403,29 @@ const std::vector<Entry>& entries() {
         "planner.min_corner_speed", [](auto& c) -> auto& { return c.planner.min_corner_speed; },
         kNonNegative, "[mm/s]"));
     t.push_back(number_entry(
-        "planner.reversal_angle", [](auto& c) -> auto& { return c.planner.reversal_angle; },
+        "planner.reversal_angle",
+        [](auto& c) -> auto& { return c.planner.path.reversal_angle_deg; },
         Range{0.0, 180.0, true, false}, "[deg]"));
     t.push_back(number_entry(
-        "planner.collinear_angle", [](auto& c) -> auto& { return c.planner.collinear_angle; },
+        "planner.collinear_angle",
+        [](auto& c) -> auto& { return c.planner.path.collinear_angle_deg; },
         Range{0.0, 180.0, false, true}, "[deg]"));
     t.push_back(number_entry(
-        "planner.merge_distance", [](auto& c) -> auto& { return c.planner.merge_distance; },
+        "planner.merge_distance", [](auto& c) -> auto& { return c.planner.path.merge_distance; },
         kNonNegative, "[mm]"));
     t.push_back(enum_entry<BlendShape>("planner.blend.shape",
-                                       [](auto& c) -> auto& { return c.planner.blend.shape; },
+                                       [](auto& c) -> auto& { return c.planner.path.blend.shape; },
                                        {{"parabola", BlendShape::parabola},
                                         {"rational", BlendShape::rational},
                                         {"circular", BlendShape::circular}}));
-    t.push_back(blend_size_entry(
-        "planner.blend.delta", [](auto& c) -> auto& { return c.planner.blend.delta; },
-        [](Config & c) -> auto& { return c.planner.blend.tolerance; }));
-    t.push_back(blend_size_entry(
-        "planner.blend.tolerance", [](auto& c) -> auto& { return c.planner.blend.tolerance; },
-        [](Config & c) -> auto& { return c.planner.blend.delta; }));
+    t.push_back(blend_size_entry("planner.blend.delta", BlendSizing::delta));
+    t.push_back(blend_size_entry("planner.blend.tolerance", BlendSizing::tolerance));
     t.push_back(number_entry(
-        "planner.blend.weight", [](auto& c) -> auto& { return c.planner.blend.weight; },
-        kNonNegative, "[-]"));
+        "planner.blend.weight", [](auto& c) -> auto& { return c.planner.path.blend.weight; },
+        Range{0.0, max_blend_weight, false, false}, "[-]"));
     t.push_back(number_entry(
-        "gcode.arc_tolerance", [](auto& c) -> auto& { return c.gcode.arc_tolerance; }, kPositive,
-        "[mm]"));
+        "gcode.arc_tolerance", [](auto& c) -> auto& { return c.gcode.arc_chord_tolerance; },
+        kPositive, "[mm]"));
     t.push_back(bool_entry(
         "gcode.skip_malformed", [](auto& c) -> auto& { return c.gcode.skip_malformed; }));
     t.push_back(enum_entry<OutputFormat>("output.format",
@@ -485,64 +473,56 @@ std::vector<std::string> children(const std::string& section) {
 // Where to point for a conflict between `keys`: the one of them that came last.
 using Locate = std::function<SourceLocation(const std::vector<std::string>& keys)>;
 
-// Each carriage at its endstop [mm]: position_endstop + sqrt(arm^2 - radius^2) + offset.
-std::array<double, 3> endstop_carriages(const MachineConfig& machine) {
-  std::array<double, 3> q{};
-  for (std::size_t i = 0; i < 3; ++i) {
-    const double arm = machine.arm_length + machine.arm_length_trim[i];
-    const double radius = machine.delta_radius + machine.tower_radius_trim[i];
-    q[i] = (*machine.position_endstop)[i] + std::sqrt(arm * arm - radius * radius) +
-           machine.carriage_offsets[i];
-  }
-  return q;
+// The keys that fill LinearDeltaGeometry, for pointing at a geometry problem: the one given last
+// (latest line, latest source); on a tie the later in this list, so the arms and radius that
+// most problems are about come last.
+const std::vector<std::string>& delta_geometry_keys() {
+  static const std::vector<std::string> keys = {
+      "machine.carriage_offsets", "machine.print_radius",      "machine.minimum_z_position",
+      "machine.carriage_min",     "machine.carriage_max",      "machine.tower_angles",
+      "machine.tower_angle_trim", "machine.tower_radius_trim", "machine.arm_length_trim",
+      "machine.min_arm_angle",    "machine.delta_radius",      "machine.arm_length"};
+  return keys;
 }
 
-// Delta arms and endstops: every arm longer than its tower radius, every carriage at its endstop
-// within carriage_max.
-void check_delta(const MachineConfig& machine, const Locate& locate) {
+// The library's own check of a geometry (one rule for the configuration and for code that
+// builds a LinearDelta), its message prefixed with where the values come from.
+void check_geometry(const LinearDeltaGeometry& geometry, const std::string& context,
+                    const SourceLocation& where) {
+  char message[320];
+  if (geometry_problem(geometry, message, sizeof message)) fail(context + message, where);
+}
+
+// No carriage above carriage_max at its endstop, or G28 would ask for it. Needs a valid geometry.
+void check_endstop_carriages(const MachineConfig& machine, const Locate& locate) {
   static const char* const towers[] = {"A", "B", "C"};
-  for (std::size_t i = 0; i < 3; ++i) {
-    const double arm = machine.arm_length + machine.arm_length_trim[i];
-    const double radius = machine.delta_radius + machine.tower_radius_trim[i];
-    if (!(arm > radius) || !(radius > 0.0))
-      fail("tower " + std::string(towers[i]) + ": machine.arm_length with trim (" +
-               number_text(arm) + " mm) must exceed machine.delta_radius with trim (" +
-               number_text(radius) + " mm), which must be positive",
-           locate({"machine.delta_radius", "machine.arm_length"}));
-  }
-  if (!machine.position_endstop) return;
-  const std::array<double, 3> q = endstop_carriages(machine);
-  for (std::size_t i = 0; i < 3; ++i)
-    if (!(q[i] <= machine.carriage_max))
+  const Eigen::Vector3d q = endstop_carriage_heights(machine);
+  for (int i = 0; i < 3; ++i)
+    if (!(q(i) <= machine.delta.carriage_max))
       fail("tower " + std::string(towers[i]) + ": the carriage at machine.position_endstop (" +
-               number_text(q[i]) + " mm) is above machine.carriage_max (" +
-               number_text(machine.carriage_max) + " mm)",
+               number_text(q(i)) + " mm) is above machine.carriage_max (" +
+               number_text(machine.delta.carriage_max) + " mm)",
            locate({"machine.carriage_max", "machine.position_endstop"}));
+}
+
+// A delta's geometry as given, then the endstops, then the geometry with the bounds the
+// endstops and the home add (delta_geometry() needs the first two to hold).
+void check_delta(const MachineConfig& machine, const Locate& locate) {
+  check_geometry(machine.delta, "machine: ", locate(delta_geometry_keys()));
+  if (!machine.position_endstop && !machine.home_position) return;
+  if (machine.position_endstop) check_endstop_carriages(machine, locate);
+  std::vector<std::string> keys = delta_geometry_keys();
+  keys.insert(keys.end(), {"machine.position_endstop", "machine.home_position"});
+  check_geometry(
+      delta_geometry(machine),
+      "machine.position_endstop / machine.home_position with this geometry: ", locate(keys));
 }
 
 // Cross-key checks; `locate(keys)` says where to point.
 void check_consistency(const Config& config, const Locate& locate) {
-  const BlendConfig& blend = config.planner.blend;
-  if (blend.delta.has_value() == blend.tolerance.has_value())
-    fail("exactly one of planner.blend.delta and planner.blend.tolerance must be set",
-         locate({"planner.blend.delta", "planner.blend.tolerance"}));
-  const MachineConfig& machine = config.machine;
-  if (!(machine.carriage_min < machine.carriage_max))
-    fail("machine.carriage_min (" + number_text(machine.carriage_min) +
-             ") must be below machine.carriage_max (" + number_text(machine.carriage_max) + ")",
-         locate({"machine.carriage_min", "machine.carriage_max"}));
-  if (machine.kinematics == Kinematics::delta) check_delta(machine, locate);
-  // The delta's workspace lies between the two; an empty one is refused by the geometry.
-  if (machine.minimum_z_position && machine.position_endstop) {
-    const std::array<double, 3>& top = *machine.position_endstop;
-    const double lowest_top = std::min({top[0], top[1], top[2]});
-    if (!(*machine.minimum_z_position < lowest_top))
-      fail("machine.minimum_z_position (" + number_text(*machine.minimum_z_position) +
-               " mm) must be below the lowest machine.position_endstop (" +
-               number_text(lowest_top) + " mm)",
-           locate({"machine.minimum_z_position", "machine.position_endstop"}));
-  }
-  if (!(config.planner.collinear_angle < config.planner.reversal_angle))
+  if (config.machine.kinematics == Kinematics::delta) check_delta(config.machine, locate);
+  const PathSettings& path = config.planner.path;
+  if (!(path.collinear_angle_deg < path.reversal_angle_deg))
     fail("planner.collinear_angle must be below planner.reversal_angle",
          locate({"planner.reversal_angle", "planner.collinear_angle"}));
 }

@@ -7,28 +7,12 @@ namespace steadyfeed {
 
 namespace {
 
-// The geometry without tool bounds, as make_machine() has always built it.
-LinearDeltaGeometry plain_geometry(const MachineConfig& config) {
-  LinearDeltaGeometry g;
-  g.delta_radius = config.delta_radius;
-  g.arm_length = config.arm_length;
-  g.tower_angle = config.tower_angles;
-  g.radius_trim = config.tower_radius_trim;
-  g.angle_trim = config.tower_angle_trim;
-  g.arm_length_trim = config.arm_length_trim;
-  g.carriage_offset = config.carriage_offsets;
-  g.carriage_min = config.carriage_min;
-  g.carriage_max = config.carriage_max;
-  g.min_arm_angle = config.min_arm_angle;
-  return g;
-}
-
 // Where all carriages are at their endstops [mm]; needs position_endstop and a valid geometry.
 Eigen::Vector3d delta_home(const MachineConfig& config) {
-  const LinearDelta delta(plain_geometry(config));
+  const LinearDelta delta(config.delta);
   Eigen::Vector3d p;
-  // The status is about the bounds of a plain geometry, not about the point's existence; a
-  // geometry whose arms cannot meet there fails validate_config() and make_machine() first.
+  // The status is about the tool bounds, not about the point's existence; a geometry whose arms
+  // cannot meet there fails validate_config() and make_machine() first.
   (void)delta.forward(endstop_carriage_heights(config), p);
   // Equal endstops home to x = y = 0; the solve leaves rounding of 1e-14 mm, shown in every
   // setpoint of the first travel.
@@ -47,18 +31,16 @@ Eigen::Vector3d endstop_carriage_heights(const MachineConfig& config) {
   const std::array<double, 3>& top = config.position_endstop.value();
   Eigen::Vector3d q;
   for (int i = 0; i < 3; ++i) {
-    const double arm = config.arm_length + config.arm_length_trim[i];
-    const double radius = config.delta_radius + config.tower_radius_trim[i];
-    q(i) = top[i] + std::sqrt(std::fmax(arm * arm - radius * radius, 0.0)) +
-           config.carriage_offsets[i];
+    const LinearDeltaGeometry& g = config.delta;
+    const double arm = g.arm_length + g.arm_length_trim[i];
+    const double radius = g.delta_radius + g.radius_trim[i];
+    q(i) = top[i] + std::sqrt(std::fmax(arm * arm - radius * radius, 0.0)) + g.carriage_offset[i];
   }
   return q;
 }
 
 LinearDeltaGeometry delta_geometry(const MachineConfig& config) {
-  LinearDeltaGeometry g = plain_geometry(config);
-  if (config.print_radius) g.print_radius = *config.print_radius;
-  if (config.minimum_z_position) g.min_z = *config.minimum_z_position;
+  LinearDeltaGeometry g = config.delta;
   if (config.position_endstop) {
     const std::array<double, 3>& top = *config.position_endstop;
     g.max_z = std::min({top[0], top[1], top[2]});
@@ -67,8 +49,8 @@ LinearDeltaGeometry delta_geometry(const MachineConfig& config) {
     const Eigen::Vector3d q = endstop_carriage_heights(config);
     g.taper_z = std::numeric_limits<double>::infinity();
     for (int i = 0; i < 3; ++i) {
-      const double arm = config.arm_length + config.arm_length_trim[i];
-      g.taper_z = std::fmin(g.taper_z, q(i) - config.carriage_offsets[i] - arm);
+      const double arm = g.arm_length + g.arm_length_trim[i];
+      g.taper_z = std::fmin(g.taper_z, q(i) - g.carriage_offset[i] - arm);
     }
   }
   if (config.position_endstop || config.home_position) {

@@ -201,8 +201,8 @@ void add_height(const MarlinState& s, const MachineConfig& m, MachineImport& out
   double top = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < 3; ++i) {
     endstop[i] = height - adjust[i];
-    const double arm = m.arm_length + m.arm_length_trim[i];
-    const double radius = m.delta_radius + m.tower_radius_trim[i];
+    const double arm = m.delta.arm_length + m.delta.arm_length_trim[i];
+    const double radius = m.delta.delta_radius + m.delta.radius_trim[i];
     top = std::max(top, endstop[i] + std::sqrt(std::fmax(arm * arm - radius * radius, 0.0)));
   }
   add(out, "machine.position_endstop", list_text(endstop), h->second.where,
@@ -246,17 +246,17 @@ MachineImport read_marlin_delta(std::istream& in, const std::string& name,
        {std::pair<char, const char*>{'L', "machine.arm_length"}, {'R', "machine.delta_radius"}}) {
     const auto found = s.m665.find(letter);
     if (found == s.m665.end()) continue;
-    (letter == 'L' ? m.arm_length : m.delta_radius) = found->second.value;
+    (letter == 'L' ? m.delta.arm_length : m.delta.delta_radius) = found->second.value;
     add(out, key, number_text(found->second.value), found->second.where, source_of(found->second));
   }
   std::string source;
-  m.tower_angle_trim = towers(s.m665, "XYZ", m.tower_angle_trim, source);
+  m.delta.angle_trim = towers(s.m665, "XYZ", m.delta.angle_trim, source);
   if (!source.empty())
-    add(out, "machine.tower_angle_trim", list_text(m.tower_angle_trim), s.first, source);
+    add(out, "machine.tower_angle_trim", list_text(m.delta.angle_trim), s.first, source);
   source.clear();
-  m.arm_length_trim = towers(s.m665, "ABC", m.arm_length_trim, source);
+  m.delta.arm_length_trim = towers(s.m665, "ABC", m.delta.arm_length_trim, source);
   if (!source.empty())
-    add(out, "machine.arm_length_trim", list_text(m.arm_length_trim), s.first, source);
+    add(out, "machine.arm_length_trim", list_text(m.delta.arm_length_trim), s.first, source);
   add(out, "machine.tower_angles",
       list_text({kMarlinAngles[0], kMarlinAngles[1], kMarlinAngles[2]}), s.first,
       "Marlin's tower angles, fixed at build time");

@@ -6,57 +6,54 @@
 #include <limits>
 #include <utility>
 
-#include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/io/machine_setup.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed {
 
 ProgramSettings program_settings(const Config& config, const std::string& file_name) {
-  const PlannerConfig& p = config.planner;
-  ProgramSettings out;
-  out.path.blend.shape = p.blend.shape;
-  if (p.blend.delta) {
-    out.path.blend.sizing = BlendSizing::delta;
-    out.path.blend.size = *p.blend.delta;
-  } else {
-    out.path.blend.sizing = BlendSizing::tolerance;
-    out.path.blend.size = p.blend.tolerance.value_or(0.05);
-  }
-  out.path.blend.weight = p.blend.weight;
-  out.path.merge_distance = p.merge_distance;
-  out.path.collinear_angle_deg = p.collinear_angle;
-  out.path.reversal_angle_deg = p.reversal_angle;
-  out.motion = {p.speed.value_or(point_list_speed), p.acceleration, p.servo_period};
-  out.speed_overrides_feed = p.speed.has_value();
-  out.travel_speed = p.travel_speed;
-  out.stepper = p.stepper;
-  out.speed_policy = p.speed_policy;
-  out.min_corner_speed = p.min_corner_speed;
-  out.file_name = file_name;
-  return out;
+  ProgramSettings settings = config.planner;
+  settings.file_name = file_name;
+  return settings;
 }
 
 ParseOptions parse_options(const Config& config) {
-  ParseOptions options;
-  options.arc_chord_tolerance = config.gcode.arc_tolerance;
-  options.skip_malformed = config.gcode.skip_malformed;
+  ParseOptions options = config.gcode;
   options.home_position = home_position(config.machine);
   options.home_all_axes = homes_all_axes(config.machine);
   return options;
 }
 
+MachineLimits enforced_limits(Kinematics kind, const MachineLimits& limits) {
+  MachineLimits enforced;  // every field infinite: no limit
+  if (kind == Kinematics::delta) {
+    enforced.max_joint_velocity = limits.max_joint_velocity;
+    enforced.max_joint_acceleration = limits.max_joint_acceleration;
+  } else {
+    enforced.max_speed = limits.max_speed;
+    enforced.max_acceleration = limits.max_acceleration;
+  }
+  return enforced;
+}
+
+double tick_speed_limit(const Machine& machine) {
+  return machine.kind == Kinematics::delta ? machine.limits.max_joint_velocity
+                                           : machine.limits.max_speed;
+}
+
+double tick_acceleration_limit(const Machine& machine) {
+  return machine.kind == Kinematics::delta ? machine.limits.max_joint_acceleration
+                                           : machine.limits.max_acceleration;
+}
+
 Machine make_machine(const MachineConfig& config) {
   Machine machine;
   machine.kind = config.kinematics;
-  if (config.kinematics == Kinematics::delta) {
+  if (config.kinematics == Kinematics::delta)
     machine.delta = make_linear_delta(delta_geometry(config));
-    machine.max_joint_velocity = config.max_joint_velocity;
-    machine.max_joint_acceleration = config.max_joint_acceleration;
-  } else {
+  else
     machine.cartesian = cartesian_axes(config);
-    machine.max_joint_velocity = config.max_speed;
-    machine.max_joint_acceleration = config.max_acceleration;
-  }
+  machine.limits = enforced_limits(config.kinematics, config.limits);
   return machine;
 }
 
@@ -251,15 +248,7 @@ PathDiagnostics build_pieces(const std::vector<Eigen::Vector3d>& points,
 }  // namespace
 
 MachineLimits ProgramPlanner::scan_limits() const {
-  MachineLimits limits;
-  if (machine_.kind == Kinematics::delta) {
-    limits.max_joint_velocity = machine_.max_joint_velocity;
-    limits.max_joint_acceleration = machine_.max_joint_acceleration;
-  } else {
-    limits.max_speed = machine_.max_joint_velocity;
-    limits.max_acceleration = machine_.max_joint_acceleration;
-  }
-  return limits;
+  return machine_.limits;
 }
 
 void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
@@ -436,8 +425,8 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
                   "mm/s (limit %g), peak |qdd| %.6g mm/s^2 (limit %g)",
                   to_string(run.kind), stats.first_line, stats.last_line,
                   static_cast<unsigned long long>(stats.limit_exceeded_ticks),
-                  stats.peak_joint_velocity.maxCoeff(), machine_.max_joint_velocity,
-                  stats.peak_joint_acceleration.maxCoeff(), machine_.max_joint_acceleration);
+                  stats.peak_joint_velocity.maxCoeff(), tick_speed_limit(machine_),
+                  stats.peak_joint_acceleration.maxCoeff(), tick_acceleration_limit(machine_));
     warn(stats.first_line, text);
   }
   sink_->on_run(stats);
@@ -454,7 +443,7 @@ double ProgramPlanner::requested_feed(const Run& run, std::size_t v) const {
 double ProgramPlanner::requested_acceleration(const Run& run, std::size_t v) const {
   const double asked = run.vertices[v].acceleration;
   return std::min(asked > 0 ? asked : settings_.motion.acceleration,
-                  machine_.max_joint_acceleration);
+                  tick_acceleration_limit(machine_));
 }
 
 namespace {
@@ -682,8 +671,8 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
       return 0.0;
     return pieces.piece(i).v0;
   };
-  const double vmax = machine_.max_joint_velocity * (1 + 1e-9);
-  const double amax = machine_.max_joint_acceleration * (1 + 1e-9);
+  const double vmax = tick_speed_limit(machine_) * (1 + 1e-9);
+  const double amax = tick_acceleration_limit(machine_) * (1 + 1e-9);
   const bool delta = machine_.kind == Kinematics::delta;
   Setpoint sp, prev;
   JointState js;
@@ -733,9 +722,9 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
                       "at t = %.6g s, %s (%.6g, %.6g, %.6g): joint velocity |qd| = %.6g mm/s "
                       "(limit %g), joint acceleration |qdd| = %.6g mm/s^2 (limit %g) at %g mm/s",
                       t, to_string(run.kind), sp.position.x(), sp.position.y(), sp.position.z(),
-                      delta ? qd.maxCoeff() : sp.velocity.norm(), machine_.max_joint_velocity,
+                      delta ? qd.maxCoeff() : sp.velocity.norm(), tick_speed_limit(machine_),
                       delta ? qdd.maxCoeff() : sp.acceleration.norm(),
-                      machine_.max_joint_acceleration, motion.speed);
+                      tick_acceleration_limit(machine_), motion.speed);
         throw Error(ErrorKind::infeasible, std::string("machine limit exceeded ") + text,
                     SourceLocation{settings_.file_name, line, 0, ""});
       }

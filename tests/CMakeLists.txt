@@ -18,7 +18,8 @@ steadyfeed_add_test(test_segments SOURCES core/test_bezier.cpp core/test_rationa
                                           core/test_arc_length.cpp core/test_arc_length_inverse.cpp)
 steadyfeed_add_test(test_gcode SOURCES io/test_gcode.cpp io/test_gcode_corpus.cpp)
 target_include_directories(test_gcode PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the private lexer
-steadyfeed_add_test(test_config SOURCES io/test_config.cpp)
+# yaml-cpp: the test reads config/default.yaml on its own, not through the loader it checks.
+steadyfeed_add_test(test_config SOURCES io/test_config.cpp LIBS yaml-cpp)
 steadyfeed_add_test(test_machine_import SOURCES io/test_machine_import.cpp)
 steadyfeed_add_test(test_path SOURCES plan/test_path_builder.cpp core/test_huge_pages.cpp)
 steadyfeed_add_test(test_stepper SOURCES core/test_stepper.cpp)

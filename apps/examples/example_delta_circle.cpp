@@ -6,8 +6,9 @@
 #include <cstdio>
 #include <vector>
 
-#include "steadyfeed/plan/feasibility.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/io/config.hpp"
+#include "steadyfeed/plan/feasibility.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
 
 namespace {
@@ -42,10 +43,8 @@ int main() {
   PathSettings settings;
   settings.blend = {BlendShape::parabola, BlendSizing::delta, 0.45, 1.0};
   const Path path = build_paths(circle_points(), settings).runs.at(0);
-  const LinearDelta delta;      // default geometry: R = 105 mm, L = 250 mm
-  const MachineConfig machine;  // default limits of the shipped configuration
-  const MachineLimits limits{machine.max_joint_velocity, machine.max_joint_acceleration,
-                             machine.max_acceleration, machine.max_speed};
+  const LinearDelta delta;  // default geometry: R = 105 mm, L = 250 mm
+  const MachineLimits limits = default_machine_limits();  // of the shipped configuration
   const MotionSettings motion{5.0, 100.0, 1e-3};
 
   std::printf("72-gon R = 20 mm, parabola blends delta = 0.45 mm: %zu segments, %.3f mm\n",

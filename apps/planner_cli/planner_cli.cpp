@@ -14,10 +14,10 @@
 #include "planner_cli_input.hpp"
 #include "planner_cli_report.hpp"
 #include "steadyfeed/io/config.hpp"
-#include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/io/program.hpp"
 #include "steadyfeed/io/setpoint_writer.hpp"
 #include "steadyfeed/io/threaded_csv_writer.hpp"
+#include "steadyfeed/plan/error.hpp"
 #include "svg_plot.hpp"
 
 namespace {
@@ -178,7 +178,7 @@ int main(int argc, char** argv) {
       cli::write_report(report_file, inputs, config, machine, totals, sink);
     }
     if (plot)
-      plot->write_svg(plot_file, "planner_cli: " + input, machine.max_joint_acceleration,
+      plot->write_svg(plot_file, "planner_cli: " + input, tick_acceleration_limit(machine),
                       machine.kind == Kinematics::delta ? "towers A/B/C" : "axes X/Y/Z");
     fmt::print(stderr,
                "planner_cli: {} runs ({} skipped), {} ticks, {:.6g} s, {:.6g} mm, {} warnings, "

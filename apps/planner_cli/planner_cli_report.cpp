@@ -22,7 +22,7 @@ void CliSink::on_run(const RunStats& stats) {
   if (keep_runs_) runs_.push_back(stats);
 }
 
-void CliSink::on_warning(const ProgramWarning& warning) {
+void CliSink::on_warning(const Warning& warning) {
   ++warning_count_;
   if (warning_count_ <= printed_warnings) {
     if (warning.line > 0)
@@ -122,11 +122,13 @@ void write_report(const std::string& path, const ReportInputs& inputs, const Con
   for (const auto& [key, source] : inputs.sources) sources[key] = source;
   report["sources"] = sources;
   report["machine_notes"] = inputs.machine_notes;
+  // The limits the planner keeps, named by the keys that set them.
+  const bool delta = machine.kind == Kinematics::delta;
   report["limits"] = {
-      {"max_joint_velocity_mm_s", machine.max_joint_velocity},
-      {"max_joint_acceleration_mm_s2", machine.max_joint_acceleration},
-      {"applies_to", machine.kind == Kinematics::delta ? "carriages (per joint)"
-                                                       : "tool (speed and acceleration norms)"}};
+      {delta ? "max_joint_velocity_mm_s" : "max_speed_mm_s", tick_speed_limit(machine)},
+      {delta ? "max_joint_acceleration_mm_s2" : "max_acceleration_mm_s2",
+       tick_acceleration_limit(machine)},
+      {"applies_to", delta ? "carriages (per joint)" : "tool (speed and acceleration norms)"}};
   report["totals"] = {
       {"runs", totals.runs},
       {"skipped_runs", totals.skipped_runs},
@@ -178,7 +180,7 @@ void write_report(const std::string& path, const ReportInputs& inputs, const Con
     write_array("runs", sink.runs().size(),
                 [&](std::size_t i) { return run_json(sink.runs()[i]); });
     write_array("warnings", sink.warnings().size(), [&](std::size_t i) {
-      const ProgramWarning& w = sink.warnings()[i];
+      const Warning& w = sink.warnings()[i];
       return nlohmann::json{{"line", w.line}, {"message", w.message}};
     });
     file.write("\n}\n", 3);

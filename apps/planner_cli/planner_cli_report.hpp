@@ -32,7 +32,7 @@ class CliSink final : public TickSink {
     if (plot_) plot_->add(record);
   }
   void on_run(const RunStats& stats) override;
-  void on_warning(const ProgramWarning& warning) override;
+  void on_warning(const Warning& warning) override;
 
   // Prints "... and N more warnings" if some were not printed.
   void print_warning_tail() const;
@@ -40,7 +40,7 @@ class CliSink final : public TickSink {
   // Per-run statistics (empty unless keep_runs).
   const std::vector<RunStats>& runs() const noexcept { return runs_; }
   // Every warning if keep_runs, else the printed ones.
-  const std::vector<ProgramWarning>& warnings() const noexcept { return warnings_; }
+  const std::vector<Warning>& warnings() const noexcept { return warnings_; }
   // Largest ripple over runs [-].
   double max_ripple() const noexcept { return max_ripple_; }
   // Largest corner deviation [mm].
@@ -55,7 +55,7 @@ class CliSink final : public TickSink {
   bool keep_runs_;
   std::string input_name_;
   std::vector<RunStats> runs_;
-  std::vector<ProgramWarning> warnings_;
+  std::vector<Warning> warnings_;
   std::size_t warning_count_ = 0;
   double max_ripple_ = 0, max_deviation_ = 0;
   Eigen::Vector3d peak_qd_ = Eigen::Vector3d::Zero(), peak_qdd_ = Eigen::Vector3d::Zero();

@@ -149,7 +149,7 @@ TEST(MachineCli, PrintConfigReadsBackAsTheSameMachine) {
   write_file(printed, first.out);
   EXPECT_NE(first.out.find("delta_radius: 174.429396  # from "), std::string::npos) << first.out;
   const steadyfeed::Config config = steadyfeed::load_config_file(printed.string());
-  EXPECT_EQ(config.machine.delta_radius, 174.429396);
+  EXPECT_EQ(config.machine.delta.delta_radius, 174.429396);
   const fs::path a = scratch() / "a.csv", b = scratch() / "b.csv";
   ASSERT_EQ(run("--machine '" + machines + "calibrated-delta.cfg' demo:paper-circle -o '" +
                 a.string() + "'")

@@ -2,11 +2,20 @@
 
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
+#include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
+#include <map>
+#include <random>
 #include <set>
+#include <sstream>
+#include <variant>
 
 #include "steadyfeed/plan/error.hpp"
 
@@ -40,6 +49,15 @@ Error override_error(const std::string& assignment) {
   });
 }
 
+// Index of `key` in flatten(config).
+std::size_t find_key(const Config& config, const std::string& key) {
+  const auto flat = flatten(config);
+  for (std::size_t i = 0; i < flat.size(); ++i)
+    if (flat[i].first == key) return i;
+  ADD_FAILURE() << "no key " << key;
+  return 0;
+}
+
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
@@ -64,19 +82,244 @@ TEST(ConfigDefaults, ShippedFileEqualsDefaultConfig) {
   EXPECT_EQ(flatten(loaded), flatten(default_config()));
 }
 
+// The default of one key as the library's own structs hold it, so that the shipped file is
+// checked against them and not against the loader's reading of itself.
+using LibraryDefault = std::variant<double, std::string, std::array<double, 3>>;
+
+// Every key that default.yaml gives a value, with the library default it must show.
+std::map<std::string, LibraryDefault> library_defaults() {
+  const LinearDeltaGeometry geometry;
+  const MachineLimits limits = default_machine_limits();
+  const PathSettings path;
+  const MotionSettings motion;
+  const ProgramSettings program;
+  const ParseOptions gcode;
+  const OutputConfig output;
+  EXPECT_EQ(path.blend.sizing, BlendSizing::tolerance);  // the file gives the tolerance
+  EXPECT_EQ(MachineConfig{}.kinematics, Kinematics::delta);
+  EXPECT_EQ(program.stepper, StepperMode::exact);
+  EXPECT_EQ(program.speed_policy, SpeedPolicy::profile);
+  EXPECT_EQ(path.blend.shape, BlendShape::parabola);
+  EXPECT_EQ(output.format, OutputFormat::csv);
+  return {
+      {"machine.kinematics", std::string("delta")},
+      {"machine.delta_radius", geometry.delta_radius},
+      {"machine.arm_length", geometry.arm_length},
+      {"machine.tower_angles", geometry.tower_angle},
+      {"machine.tower_radius_trim", geometry.radius_trim},
+      {"machine.tower_angle_trim", geometry.angle_trim},
+      {"machine.arm_length_trim", geometry.arm_length_trim},
+      {"machine.carriage_offsets", geometry.carriage_offset},
+      {"machine.carriage_min", geometry.carriage_min},
+      {"machine.carriage_max", geometry.carriage_max},
+      {"machine.min_arm_angle", geometry.min_arm_angle},
+      {"machine.max_joint_velocity", limits.max_joint_velocity},
+      {"machine.max_joint_acceleration", limits.max_joint_acceleration},
+      {"machine.max_acceleration", limits.max_acceleration},
+      {"machine.max_speed", limits.max_speed},
+      {"planner.servo_period", motion.servo_period},
+      {"planner.acceleration", motion.acceleration},
+      {"planner.travel_speed", program.travel_speed},
+      {"planner.stepper", std::string("exact")},
+      {"planner.speed_policy", std::string("profile")},
+      {"planner.min_corner_speed", program.min_corner_speed},
+      {"planner.reversal_angle", path.reversal_angle_deg},
+      {"planner.collinear_angle", path.collinear_angle_deg},
+      {"planner.merge_distance", path.merge_distance},
+      {"planner.blend.shape", std::string("parabola")},
+      {"planner.blend.tolerance", path.blend.size},
+      {"planner.blend.weight", path.blend.weight},
+      {"gcode.arc_tolerance", gcode.arc_chord_tolerance},
+      {"gcode.skip_malformed", std::string(gcode.skip_malformed ? "true" : "false")},
+      {"output.format", std::string("csv")},
+      {"output.direct_io", std::string(output.direct_io ? "true" : "false")},
+  };
+}
+
+// The keys default.yaml leaves unset (shown commented out), each unset in the library too.
+std::map<std::string, bool> library_unset() {
+  const LinearDeltaGeometry geometry;
+  const MachineConfig machine;
+  const ProgramSettings program;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  return {
+      {"machine.print_radius", geometry.print_radius == inf},
+      {"machine.minimum_z_position", geometry.min_z == -inf},
+      {"machine.position_endstop", !machine.position_endstop},
+      {"machine.home_position", !machine.home_position},
+      {"machine.position_min", !machine.position_min},
+      {"machine.position_max", !machine.position_max},
+      {"planner.speed", !program.speed_overrides_feed},
+      {"planner.blend.delta", program.path.blend.sizing != BlendSizing::delta},
+  };
+}
+
+double yaml_number(const YAML::Node& node) {
+  double value = 0;
+  const std::string& text = node.Scalar();
+  const auto result = std::from_chars(text.data(), text.data() + text.size(), value);
+  EXPECT_TRUE(result.ec == std::errc() && result.ptr == text.data() + text.size()) << text;
+  return value;
+}
+
+// Every scalar or list of default.yaml by dotted key, read with yaml-cpp alone.
+void collect(const YAML::Node& map, const std::string& section,
+             std::map<std::string, YAML::Node>& out) {
+  for (const auto& pair : map) {
+    const std::string key = (section.empty() ? "" : section + ".") + pair.first.Scalar();
+    if (pair.second.IsMap())
+      collect(pair.second, key, out);
+    else
+      out[key] = pair.second;
+  }
+}
+
+// True if some comment line of `text` shows `name` as a key ("#   print_radius: 95").
+bool commented_out(const std::string& text, const std::string& name) {
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const std::size_t hash = line.find_first_not_of(' ');
+    if (hash == std::string::npos || line[hash] != '#') continue;
+    const std::size_t word = line.find_first_not_of(' ', hash + 1);
+    if (word != std::string::npos && line.compare(word, name.size() + 1, name + ":") == 0)
+      return true;
+  }
+  return false;
+}
+
+TEST(ConfigDefaults, ShippedFileShowsTheLibraryDefaults) {
+  std::map<std::string, YAML::Node> file;
+  collect(YAML::LoadFile(kDefaultPath), "", file);
+  const auto defaults = library_defaults();
+  for (const auto& [key, expected] : defaults) {
+    const auto found = file.find(key);
+    ASSERT_NE(found, file.end()) << key << " is not in default.yaml";
+    const YAML::Node& node = found->second;
+    if (const double* number = std::get_if<double>(&expected)) {
+      EXPECT_EQ(yaml_number(node), *number) << key;
+    } else if (const auto* list = std::get_if<std::array<double, 3>>(&expected)) {
+      ASSERT_TRUE(node.IsSequence() && node.size() == 3) << key;
+      for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(yaml_number(node[i]), (*list)[i]) << key;
+    } else {
+      EXPECT_EQ(node.Scalar(), std::get<std::string>(expected)) << key;
+    }
+  }
+  // Every key is either given with its default or documented as unset, never both.
+  std::ifstream in(kDefaultPath);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const auto& [key, unset] : library_unset()) {
+    EXPECT_TRUE(unset) << key << " has a library default, but default.yaml leaves it unset";
+    EXPECT_EQ(file.count(key), 0u) << key;
+    const std::string name = key.substr(key.rfind('.') + 1);
+    EXPECT_TRUE(commented_out(text, name)) << key << " is not documented";
+    EXPECT_EQ(defaults.count(key), 0u) << key;
+  }
+  for (const std::string& key : config_keys())
+    EXPECT_EQ(defaults.count(key) + library_unset().count(key), 1u) << key << " has no default";
+  EXPECT_EQ(file.size(), defaults.size());  // no key in the file that the table does not check
+}
+
+// Text that reads back as exactly `x` (to_chars is the shortest round trip).
+std::string exact_text(double x) {
+  char buffer[64];
+  return std::string(buffer, std::to_chars(buffer, buffer + sizeof buffer, x).ptr);
+}
+
+std::string list_text(const std::array<double, 3>& v) {
+  return "[" + exact_text(v[0]) + "," + exact_text(v[1]) + "," + exact_text(v[2]) + "]";
+}
+
+// A delta geometry near the edges of what works: short arms, steep minimum angles, towers
+// nearly on one line, carriage limits crossed, negative sizes.
+LinearDeltaGeometry random_geometry(std::mt19937& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto between = [&](double low, double high) { return low + (high - low) * unit(rng); };
+  LinearDeltaGeometry g;
+  g.delta_radius = between(-20, 300);
+  g.arm_length = between(-20, 350);
+  g.min_arm_angle = between(-5, 95);
+  for (int i = 0; i < 3; ++i) {
+    g.radius_trim[i] = unit(rng) < 0.5 ? 0.0 : between(-40, 40);
+    g.arm_length_trim[i] = unit(rng) < 0.5 ? 0.0 : between(-40, 40);
+    g.carriage_offset[i] = between(-5, 5);
+  }
+  if (unit(rng) < 0.25) {
+    // Towers A and B opposite, C close to B's line: the spread test decides.
+    const double spread[] = {0.0, 1e-3, 0.01, 0.1, 1.0};
+    g.tower_angle = {0.0, 180.0, 180.0 - spread[rng() % 5]};
+  }
+  g.carriage_min = between(-100, 300);
+  g.carriage_max = between(-100, 700);
+  if (unit(rng) < 0.3) g.print_radius = between(-10, 200);
+  if (unit(rng) < 0.3) g.min_z = between(-50, 50);
+  return g;
+}
+
+// Applies a geometry through the configuration keys; false if a key refuses its value alone.
+bool apply_geometry(Config& config, const LinearDeltaGeometry& g) {
+  const std::vector<std::string> assignments = {
+      "machine.delta_radius=" + exact_text(g.delta_radius),
+      "machine.arm_length=" + exact_text(g.arm_length),
+      "machine.min_arm_angle=" + exact_text(g.min_arm_angle),
+      "machine.tower_angles=" + list_text(g.tower_angle),
+      "machine.tower_radius_trim=" + list_text(g.radius_trim),
+      "machine.tower_angle_trim=" + list_text(g.angle_trim),
+      "machine.arm_length_trim=" + list_text(g.arm_length_trim),
+      "machine.carriage_offsets=" + list_text(g.carriage_offset),
+      "machine.carriage_min=" + exact_text(g.carriage_min),
+      "machine.carriage_max=" + exact_text(g.carriage_max),
+      "machine.print_radius=" + (std::isinf(g.print_radius) ? "null" : exact_text(g.print_radius)),
+      "machine.minimum_z_position=" + (std::isinf(g.min_z) ? "null" : exact_text(g.min_z)),
+  };
+  try {
+    for (const std::string& assignment : assignments) apply_override(config, assignment);
+  } catch (const Error&) {
+    return false;
+  }
+  return true;
+}
+
+// One rule for a delta's geometry: the configuration refuses exactly the geometries
+// geometry_problem() refuses, whether a single key or the whole check says no.
+TEST(ConfigGeometry, RefusesExactlyWhatGeometryProblemRefuses) {
+  std::mt19937 rng(17);
+  int refused = 0, accepted = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const LinearDeltaGeometry g = random_geometry(rng);
+    char message[320];
+    const bool problem = geometry_problem(g, message, sizeof message);
+    Config config = default_config();
+    bool config_refuses = !apply_geometry(config, g);
+    if (!config_refuses) {
+      EXPECT_EQ(config.machine.delta.delta_radius, g.delta_radius);
+      try {
+        validate_config(config);
+      } catch (const Error& e) {
+        config_refuses = true;
+        EXPECT_TRUE(!problem || contains(e.what(), message)) << e.what() << " vs " << message;
+      }
+    }
+    EXPECT_EQ(config_refuses, problem) << "trial " << trial << ": " << (problem ? message : "");
+    ++(problem ? refused : accepted);
+  }
+  // Both answers occur often, so that the comparison means something.
+  EXPECT_GT(refused, 400);
+  EXPECT_GT(accepted, 400);
+}
+
 TEST(ConfigDefaults, PlausibleLinearDelta) {
   const Config c = default_config();
   EXPECT_EQ(c.machine.kinematics, Kinematics::delta);
-  EXPECT_EQ(c.machine.tower_angles, (std::array<double, 3>{210.0, 330.0, 90.0}));
-  EXPECT_GT(c.machine.arm_length, c.machine.delta_radius);
-  EXPECT_EQ(c.planner.servo_period, 0.001);
+  EXPECT_EQ(c.machine.delta.tower_angle, (std::array<double, 3>{210.0, 330.0, 90.0}));
+  EXPECT_GT(c.machine.delta.arm_length, c.machine.delta.delta_radius);
+  EXPECT_EQ(c.planner.motion.servo_period, 0.001);
   EXPECT_EQ(c.planner.stepper, StepperMode::exact);
-  EXPECT_EQ(c.planner.reversal_angle, 175.0);
-  EXPECT_EQ(c.planner.merge_distance, 1e-9);
-  EXPECT_FALSE(c.planner.blend.delta.has_value());
-  EXPECT_EQ(c.planner.blend.tolerance, 0.05);
-  EXPECT_EQ(c.planner.blend.weight, 2.0);
-  EXPECT_EQ(c.gcode.arc_tolerance, 0.002);
+  EXPECT_EQ(c.planner.path.reversal_angle_deg, 175.0);
+  EXPECT_EQ(c.planner.path.merge_distance, 1e-9);
+  EXPECT_EQ(c.planner.path.blend.sizing, BlendSizing::tolerance);
+  EXPECT_EQ(c.planner.path.blend.size, 0.05);
+  EXPECT_EQ(c.planner.path.blend.weight, 2.0);
+  EXPECT_EQ(c.gcode.arc_chord_tolerance, 0.002);
   EXPECT_FALSE(c.gcode.skip_malformed);
   EXPECT_NO_THROW(validate_config(c));
 }
@@ -99,46 +342,47 @@ std::vector<OverrideCase> override_cases() {
       {"machine.kinematics", "cartesian",
        [](const Config& c) { return c.machine.kinematics == Kinematics::cartesian; }},
       {"machine.delta_radius", "120",
-       [](const Config& c) { return c.machine.delta_radius == 120; }},
+       [](const Config& c) { return c.machine.delta.delta_radius == 120; }},
       {"machine.arm_length", "260.5",
-       [](const Config& c) { return c.machine.arm_length == 260.5; }},
+       [](const Config& c) { return c.machine.delta.arm_length == 260.5; }},
       {"machine.tower_angles", "[200,320,80]",
        [](const Config& c) {
-         return c.machine.tower_angles == A{200, 320, 80};
+         return c.machine.delta.tower_angle == A{200, 320, 80};
        }},
       {"machine.tower_radius_trim", "0.1,-0.2,0.3",
        [](const Config& c) {
-         return c.machine.tower_radius_trim == A{0.1, -0.2, 0.3};
+         return c.machine.delta.radius_trim == A{0.1, -0.2, 0.3};
        }},
       {"machine.tower_angle_trim", "[0.5, 0, -0.5]",
        [](const Config& c) {
-         return c.machine.tower_angle_trim == A{0.5, 0, -0.5};
+         return c.machine.delta.angle_trim == A{0.5, 0, -0.5};
        }},
       {"machine.arm_length_trim", "1,2,3",
        [](const Config& c) {
-         return c.machine.arm_length_trim == A{1, 2, 3};
+         return c.machine.delta.arm_length_trim == A{1, 2, 3};
        }},
       {"machine.carriage_offsets", "[-1, -2, -3]",
        [](const Config& c) {
-         return c.machine.carriage_offsets == A{-1, -2, -3};
+         return c.machine.delta.carriage_offset == A{-1, -2, -3};
        }},
       {"machine.carriage_min", "-10",
-       [](const Config& c) { return c.machine.carriage_min == -10; }},
+       [](const Config& c) { return c.machine.delta.carriage_min == -10; }},
       {"machine.carriage_max", "600",
-       [](const Config& c) { return c.machine.carriage_max == 600; }},
+       [](const Config& c) { return c.machine.delta.carriage_max == 600; }},
       {"machine.min_arm_angle", "25",
-       [](const Config& c) { return c.machine.min_arm_angle == 25; }},
+       [](const Config& c) { return c.machine.delta.min_arm_angle == 25; }},
       {"machine.max_joint_velocity", "250",
-       [](const Config& c) { return c.machine.max_joint_velocity == 250; }},
+       [](const Config& c) { return c.machine.limits.max_joint_velocity == 250; }},
       {"machine.max_joint_acceleration", "2500",
-       [](const Config& c) { return c.machine.max_joint_acceleration == 2500; }},
+       [](const Config& c) { return c.machine.limits.max_joint_acceleration == 2500; }},
       {"machine.max_acceleration", "2000",
-       [](const Config& c) { return c.machine.max_acceleration == 2000; }},
-      {"machine.max_speed", "200", [](const Config& c) { return c.machine.max_speed == 200; }},
+       [](const Config& c) { return c.machine.limits.max_acceleration == 2000; }},
+      {"machine.max_speed", "200",
+       [](const Config& c) { return c.machine.limits.max_speed == 200; }},
       {"machine.print_radius", "95",
-       [](const Config& c) { return c.machine.print_radius == 95.0; }},
+       [](const Config& c) { return c.machine.delta.print_radius == 95.0; }},
       {"machine.minimum_z_position", "-1",
-       [](const Config& c) { return c.machine.minimum_z_position == -1.0; }},
+       [](const Config& c) { return c.machine.delta.min_z == -1.0; }},
       {"machine.position_endstop", "[300, 301, 302]",
        [](const Config& c) {
          return c.machine.position_endstop == std::array<double, 3>{300, 301, 302};
@@ -156,10 +400,13 @@ std::vector<OverrideCase> override_cases() {
          return c.machine.position_max == std::array<double, 3>{200, 210, 180};
        }},
       {"planner.servo_period", "0.0005",
-       [](const Config& c) { return c.planner.servo_period == 0.0005; }},
-      {"planner.speed", "30", [](const Config& c) { return c.planner.speed == 30; }},
+       [](const Config& c) { return c.planner.motion.servo_period == 0.0005; }},
+      {"planner.speed", "30",
+       [](const Config& c) {
+         return c.planner.motion.speed == 30 && c.planner.speed_overrides_feed;
+       }},
       {"planner.acceleration", "500",
-       [](const Config& c) { return c.planner.acceleration == 500; }},
+       [](const Config& c) { return c.planner.motion.acceleration == 500; }},
       {"planner.travel_speed", "120",
        [](const Config& c) { return c.planner.travel_speed == 120; }},
       {"planner.stepper", "taylor",
@@ -169,25 +416,27 @@ std::vector<OverrideCase> override_cases() {
       {"planner.min_corner_speed", "0",
        [](const Config& c) { return c.planner.min_corner_speed == 0; }},
       {"planner.reversal_angle", "170",
-       [](const Config& c) { return c.planner.reversal_angle == 170; }},
+       [](const Config& c) { return c.planner.path.reversal_angle_deg == 170; }},
       {"planner.collinear_angle", "0.1",
-       [](const Config& c) { return c.planner.collinear_angle == 0.1; }},
+       [](const Config& c) { return c.planner.path.collinear_angle_deg == 0.1; }},
       {"planner.merge_distance", "1e-6",
-       [](const Config& c) { return c.planner.merge_distance == 1e-6; }},
+       [](const Config& c) { return c.planner.path.merge_distance == 1e-6; }},
       {"planner.blend.shape", "rational",
-       [](const Config& c) { return c.planner.blend.shape == BlendShape::rational; }},
+       [](const Config& c) { return c.planner.path.blend.shape == BlendShape::rational; }},
       {"planner.blend.delta", "0.5",
        [](const Config& c) {
-         return c.planner.blend.delta == 0.5 && !c.planner.blend.tolerance.has_value();
+         return c.planner.path.blend.size == 0.5 &&
+                c.planner.path.blend.sizing == BlendSizing::delta;
        }},
       {"planner.blend.tolerance", "0.02",
        [](const Config& c) {
-         return c.planner.blend.tolerance == 0.02 && !c.planner.blend.delta.has_value();
+         return c.planner.path.blend.size == 0.02 &&
+                c.planner.path.blend.sizing == BlendSizing::tolerance;
        }},
       {"planner.blend.weight", "0.5",
-       [](const Config& c) { return c.planner.blend.weight == 0.5; }},
+       [](const Config& c) { return c.planner.path.blend.weight == 0.5; }},
       {"gcode.arc_tolerance", "0.01",
-       [](const Config& c) { return c.gcode.arc_tolerance == 0.01; }},
+       [](const Config& c) { return c.gcode.arc_chord_tolerance == 0.01; }},
       {"gcode.skip_malformed", "true", [](const Config& c) { return c.gcode.skip_malformed; }},
       {"output.format", "bin",
        [](const Config& c) { return c.output.format == OutputFormat::bin; }},
@@ -230,7 +479,7 @@ TEST(ConfigOverride, EveryKeyAlsoLoadsFromYaml) {
 TEST(ConfigOverride, SpacesAndBracketlessLists) {
   Config config = default_config();
   apply_override(config, " machine.tower_angles = 1, 2, 3 ");
-  EXPECT_EQ(config.machine.tower_angles, (std::array<double, 3>{1, 2, 3}));
+  EXPECT_EQ(config.machine.delta.tower_angle, (std::array<double, 3>{1, 2, 3}));
 }
 
 TEST(ConfigOverride, MalformedAssignments) {
@@ -270,16 +519,16 @@ TEST(ConfigFlatten, ToYamlRoundTripsDefaults) {
 
 TEST(ConfigBlend, YamlDeltaClearsTolerance) {
   const Config c = load_config_string("planner:\n  blend:\n    delta: 0.4\n", "test.yaml");
-  EXPECT_EQ(c.planner.blend.delta, 0.4);
-  EXPECT_FALSE(c.planner.blend.tolerance.has_value());
+  EXPECT_EQ(c.planner.path.blend.size, 0.4);
+  EXPECT_EQ(c.planner.path.blend.sizing, BlendSizing::delta);
 }
 
 TEST(ConfigBlend, YamlToleranceClearsDelta) {
   Config base = default_config();
   apply_override(base, "planner.blend.delta=1");
   const Config c = load_config_string("planner:\n  blend:\n    tolerance: 0.03\n", "test.yaml");
-  EXPECT_EQ(c.planner.blend.tolerance, 0.03);
-  EXPECT_FALSE(c.planner.blend.delta.has_value());
+  EXPECT_EQ(c.planner.path.blend.size, 0.03);
+  EXPECT_EQ(c.planner.path.blend.sizing, BlendSizing::tolerance);
 }
 
 TEST(ConfigBlend, YamlBothIsAnError) {
@@ -290,22 +539,24 @@ TEST(ConfigBlend, YamlBothIsAnError) {
 TEST(ConfigBlend, OverridesClearEachOther) {
   Config c = default_config();
   apply_override(c, "planner.blend.delta=0.3");
-  EXPECT_EQ(c.planner.blend.delta, 0.3);
-  EXPECT_FALSE(c.planner.blend.tolerance.has_value());
+  EXPECT_EQ(c.planner.path.blend.size, 0.3);
+  EXPECT_EQ(c.planner.path.blend.sizing, BlendSizing::delta);
+  EXPECT_EQ(flatten(c)[find_key(c, "planner.blend.tolerance")].second, "null");
   EXPECT_NO_THROW(validate_config(c));
   apply_override(c, "planner.blend.tolerance=0.07");
-  EXPECT_EQ(c.planner.blend.tolerance, 0.07);
-  EXPECT_FALSE(c.planner.blend.delta.has_value());
+  EXPECT_EQ(c.planner.path.blend.size, 0.07);
+  EXPECT_EQ(c.planner.path.blend.sizing, BlendSizing::tolerance);
+  EXPECT_EQ(flatten(c)[find_key(c, "planner.blend.delta")].second, "null");
   EXPECT_NO_THROW(validate_config(c));
 }
 
-TEST(ConfigBlend, ValidateWantsExactlyOne) {
+TEST(ConfigBlend, ValidateChecksHandBuiltSize) {
   Config c = default_config();
-  c.planner.blend.delta = 0.3;  // both set by hand
-  EXPECT_THROW(validate_config(c), Error);
-  c.planner.blend.delta.reset();
-  c.planner.blend.tolerance.reset();
-  EXPECT_THROW(validate_config(c), Error);
+  c.planner.path.blend.sizing = BlendSizing::delta;  // set by hand: checked as planner.blend.delta
+  c.planner.path.blend.size = -0.3;
+  EXPECT_TRUE(contains(config_error([&] { validate_config(c); }).what(), "planner.blend.delta"));
+  c.planner.path.blend.size = 0.3;
+  EXPECT_NO_THROW(validate_config(c));
 }
 
 TEST(ConfigErrors, UnknownKeyListsValidKeysOfSection) {
@@ -418,9 +669,10 @@ TEST(ConfigErrors, WrongListLength) {
 }
 
 TEST(ConfigErrors, InconsistentSettings) {
+  // Delta geometry: geometry_problem()'s message, at the key given last.
   expect_at(yaml_error("machine:\n  carriage_min: 100\n  carriage_max: 50\n"), 3, 17,
-            "machine.carriage_max");
-  expect_at(yaml_error("machine:\n  arm_length: 100\n"), 2, 15, "machine.arm_length");
+            "carriage_min (100 mm) must be below carriage_max (50 mm)");
+  expect_at(yaml_error("machine:\n  arm_length: 100\n"), 2, 15, "arm of tower A (100 mm)");
   expect_at(yaml_error("planner:\n  collinear_angle: 176\n"), 2, 20, "planner.collinear_angle");
   Config c = default_config();
   apply_override(c, "machine.carriage_max=-1");  // checked alone: fine
@@ -433,10 +685,11 @@ TEST(ConfigErrors, InconsistentSettings) {
 
 TEST(ConfigErrors, ValidateChecksHandBuiltValues) {
   Config c = default_config();
-  c.planner.speed = -3;
+  c.planner.motion.speed = -3;
+  c.planner.speed_overrides_feed = true;  // planner.speed is set
   EXPECT_THROW(validate_config(c), Error);
   c = default_config();
-  c.machine.max_speed = std::numeric_limits<double>::quiet_NaN();
+  c.machine.limits.max_speed = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(validate_config(c), Error);
 }
 

@@ -83,18 +83,18 @@ TEST(KlipperConfig, ReferenceDeltaExample) {
   const Loaded l = load(shared_dir + "example-delta.cfg");
   const MachineConfig& m = l.config.machine;
   EXPECT_EQ(m.kinematics, Kinematics::delta);
-  EXPECT_EQ(m.delta_radius, 174.75);
-  EXPECT_EQ(m.arm_length, 333.0);
-  EXPECT_EQ(m.arm_length_trim, (std::array<double, 3>{0, 0, 0}));  // b, c inherit a's arm
-  EXPECT_EQ(m.tower_angles, (std::array<double, 3>{210, 330, 90}));
+  EXPECT_EQ(m.delta.delta_radius, 174.75);
+  EXPECT_EQ(m.delta.arm_length, 333.0);
+  EXPECT_EQ(m.delta.arm_length_trim, (std::array<double, 3>{0, 0, 0}));  // b, c inherit a's arm
+  EXPECT_EQ(m.delta.tower_angle, (std::array<double, 3>{210, 330, 90}));
   EXPECT_EQ(m.position_endstop, (std::array<double, 3>{297.05, 297.05, 297.05}));
-  EXPECT_EQ(m.carriage_offsets, (std::array<double, 3>{0, 0, 0}));
-  EXPECT_EQ(m.max_joint_velocity, 150.0);       // max_z_velocity
-  EXPECT_EQ(m.max_joint_acceleration, 3000.0);  // max_z_accel defaults to max_accel
-  EXPECT_EQ(m.max_speed, 300.0);
-  EXPECT_EQ(m.minimum_z_position, 0.0);
+  EXPECT_EQ(m.delta.carriage_offset, (std::array<double, 3>{0, 0, 0}));
+  EXPECT_EQ(m.limits.max_joint_velocity, 150.0);       // max_z_velocity
+  EXPECT_EQ(m.limits.max_joint_acceleration, 3000.0);  // max_z_accel defaults to max_accel
+  EXPECT_EQ(m.limits.max_speed, 300.0);
+  EXPECT_EQ(m.delta.min_z, 0.0);
   // Klipper has no minimum arm angle: ours is 0 so that the workspace is not narrower.
-  EXPECT_EQ(m.min_arm_angle, 0.0);
+  EXPECT_EQ(m.delta.min_arm_angle, 0.0);
   EXPECT_NE(l.sources.at("machine.min_arm_angle").find("Klipper has no minimum arm angle"),
             std::string::npos);
   EXPECT_TRUE(has_note(l.import, "min_arm_angle"));
@@ -102,7 +102,7 @@ TEST(KlipperConfig, ReferenceDeltaExample) {
   // bound 12 sqrt(L^2 / 145 - hs^2) + hs - R), hs half a step of 40 / (200 * 16) mm.
   const double hs = 0.5 * 40.0 / 3200.0;
   const double bound = 12 * std::sqrt(333.0 * 333.0 / 145 - hs * hs) + hs - 174.75;
-  EXPECT_NEAR(*m.print_radius, std::min({174.75, 333.0 - 174.75, bound}), 1e-12);
+  EXPECT_NEAR(m.delta.print_radius, std::min({174.75, 333.0 - 174.75, bound}), 1e-12);
   EXPECT_EQ(l.sources.at("machine.delta_radius"), shared_dir +
                                                       "example-delta.cfg:70 [printer] "
                                                       "delta_radius");
@@ -115,13 +115,13 @@ TEST(KlipperConfig, ReferenceDeltaExample) {
 
 TEST(KlipperConfig, KosselAndCartesianExamples) {
   const Loaded kossel = load(shared_dir + "printer-anycubic-kossel-plus-2017.cfg");
-  EXPECT_EQ(kossel.config.machine.delta_radius, 134.4);
-  EXPECT_EQ(kossel.config.machine.arm_length, 269.0);
-  EXPECT_EQ(kossel.config.machine.max_joint_velocity, 200.0);
+  EXPECT_EQ(kossel.config.machine.delta.delta_radius, 134.4);
+  EXPECT_EQ(kossel.config.machine.delta.arm_length, 269.0);
+  EXPECT_EQ(kossel.config.machine.limits.max_joint_velocity, 200.0);
   const Loaded cartesian = load(shared_dir + "example-cartesian.cfg");
   EXPECT_EQ(cartesian.config.machine.kinematics, Kinematics::cartesian);
-  EXPECT_EQ(cartesian.config.machine.max_speed, 500.0);
-  EXPECT_EQ(cartesian.config.machine.max_acceleration, 3000.0);
+  EXPECT_EQ(cartesian.config.machine.limits.max_speed, 500.0);
+  EXPECT_EQ(cartesian.config.machine.limits.max_acceleration, 3000.0);
   EXPECT_EQ(home_position(cartesian.config.machine), Eigen::Vector3d(0, 0, 0.5));
   EXPECT_EQ(cartesian.config.machine.position_min, (std::array<double, 3>{0, 0, 0}));
   EXPECT_EQ(cartesian.config.machine.position_max, (std::array<double, 3>{200, 200, 200}));
@@ -149,15 +149,15 @@ TEST(KlipperConfig, CoreXYIsAnErrorNamingIt) {
 TEST(KlipperConfig, SaveConfigBlockOverridesTheValuesAbove) {
   const Loaded l = load(machines_dir + "calibrated-delta.cfg");
   const MachineConfig& m = l.config.machine;
-  EXPECT_EQ(m.delta_radius, 174.429396);
-  EXPECT_EQ(m.tower_angles, (std::array<double, 3>{210.321678, 329.898040, 90.0}));
+  EXPECT_EQ(m.delta.delta_radius, 174.429396);
+  EXPECT_EQ(m.delta.tower_angle, (std::array<double, 3>{210.321678, 329.898040, 90.0}));
   EXPECT_EQ(m.position_endstop, (std::array<double, 3>{297.646078, 297.295202, 297.162425}));
-  EXPECT_EQ(m.arm_length, 333.0);
-  EXPECT_NEAR(m.arm_length + m.arm_length_trim[1], 333.512, 1e-12);
-  EXPECT_NEAR(m.arm_length + m.arm_length_trim[2], 332.733, 1e-12);
+  EXPECT_EQ(m.delta.arm_length, 333.0);
+  EXPECT_NEAR(m.delta.arm_length + m.delta.arm_length_trim[1], 333.512, 1e-12);
+  EXPECT_NEAR(m.delta.arm_length + m.delta.arm_length_trim[2], 332.733, 1e-12);
   EXPECT_EQ(l.sources.at("machine.delta_radius"),
             machines_dir + "calibrated-delta.cfg:34 [printer] delta_radius (SAVE_CONFIG)");
-  EXPECT_EQ(m.print_radius, 140.0);                 // below Klipper's other two bounds here
+  EXPECT_EQ(m.delta.print_radius, 140.0);           // below Klipper's other two bounds here
   EXPECT_FALSE(has_note(l.import, "SAVE_CONFIG"));  // no duplicates: nothing to say
 }
 
@@ -168,10 +168,10 @@ TEST(KlipperConfig, SaveConfigOptionAlsoGivenAboveIsIgnoredAsKlipperDoes) {
   const std::string file = machines_dir + "save-config-duplicate.cfg";
   const Loaded l = load(file);
   const MachineConfig& m = l.config.machine;
-  EXPECT_EQ(m.delta_radius, 174.75);
+  EXPECT_EQ(m.delta.delta_radius, 174.75);
   // A's from above; B's only in the block; C inherits A's as in Klipper.
   EXPECT_EQ(m.position_endstop, (std::array<double, 3>{297.05, 297.295202, 297.05}));
-  EXPECT_EQ(m.tower_angles[0], 210.321678);  // not given above: the block's value
+  EXPECT_EQ(m.delta.tower_angle[0], 210.321678);  // not given above: the block's value
   EXPECT_EQ(l.sources.at("machine.delta_radius"), file + ":21 [printer] delta_radius");
   EXPECT_TRUE(has_note(l.import, file + ":27 [printer] delta_radius", file + ":21"));
   EXPECT_TRUE(has_note(l.import, file + ":31 [stepper_a] position_endstop", file + ":6"));
@@ -210,10 +210,10 @@ TEST(KlipperConfig, CarriageHeightsEqualKlippersFormula) {
 TEST(KlipperConfig, IncludeChainWithGlob) {
   const Loaded l = load(machines_dir + "include/printer.cfg");
   const MachineConfig& m = l.config.machine;
-  EXPECT_EQ(m.delta_radius, 150.0);
-  EXPECT_EQ(m.max_speed, 250.0);          // parts/20-limits.cfg, sorted after 10-geometry.cfg
-  EXPECT_EQ(m.max_acceleration, 2500.0);  // printer.cfg, after its include
-  EXPECT_EQ(m.tower_angles[2], 91.5);     // parts/sub/angles.cfg, relative to parts/
+  EXPECT_EQ(m.delta.delta_radius, 150.0);
+  EXPECT_EQ(m.limits.max_speed, 250.0);  // parts/20-limits.cfg, sorted after 10-geometry.cfg
+  EXPECT_EQ(m.limits.max_acceleration, 2500.0);  // printer.cfg, after its include
+  EXPECT_EQ(m.delta.tower_angle[2], 91.5);       // parts/sub/angles.cfg, relative to parts/
   EXPECT_EQ(l.sources.at("machine.max_speed"),
             machines_dir + "include/parts/20-limits.cfg:3 [printer] max_velocity");
 }
@@ -221,14 +221,14 @@ TEST(KlipperConfig, IncludeChainWithGlob) {
 TEST(KlipperConfig, SyntaxAsKlipperReadsIt) {
   const Loaded l = load(machines_dir + "syntax.cfg");
   const MachineConfig& m = l.config.machine;
-  EXPECT_EQ(m.kinematics, Kinematics::delta);  // [Printer] is another section, ignored
-  EXPECT_EQ(m.max_speed, 320.0);               // the later max_velocity wins
-  EXPECT_EQ(m.max_acceleration, 3000.0);       // Max_Accel: option names in any case
-  EXPECT_EQ(m.delta_radius, 140.5);            // continuation line
-  EXPECT_EQ(m.minimum_z_position, -2.0);
-  EXPECT_EQ(m.arm_length, 250.0);
+  EXPECT_EQ(m.kinematics, Kinematics::delta);    // [Printer] is another section, ignored
+  EXPECT_EQ(m.limits.max_speed, 320.0);          // the later max_velocity wins
+  EXPECT_EQ(m.limits.max_acceleration, 3000.0);  // Max_Accel: option names in any case
+  EXPECT_EQ(m.delta.delta_radius, 140.5);        // continuation line
+  EXPECT_EQ(m.delta.min_z, -2.0);
+  EXPECT_EQ(m.delta.arm_length, 250.0);
   EXPECT_EQ(m.position_endstop, (std::array<double, 3>{280, 280, 280}));
-  EXPECT_EQ(m.tower_angles, (std::array<double, 3>{210, 330.5, 90}));
+  EXPECT_EQ(m.delta.tower_angle, (std::array<double, 3>{210, 330.5, 90}));
 }
 
 TEST(KlipperConfig, ErrorsNameFileLineAndKey) {
@@ -269,7 +269,7 @@ TEST(KlipperConfig, ErrorsNameFileLineAndKey) {
 TEST(KlipperConfig, CartesianZLimitsBelowTheToolsAreReportedUnenforced) {
   const std::string file = machines_dir + "cartesian-slow-z.cfg";
   const Loaded l = load(file);
-  EXPECT_EQ(l.config.machine.max_speed, 300.0);
+  EXPECT_EQ(l.config.machine.limits.max_speed, 300.0);
   EXPECT_TRUE(has_note(l.import, file + ":6 [printer] max_z_velocity", "not enforced"));
   EXPECT_TRUE(has_note(l.import, file + ":7 [printer] max_z_accel", "not enforced"));
   const Loaded example = load(shared_dir + "example-cartesian.cfg");
@@ -280,11 +280,11 @@ TEST(MarlinDelta, M503Dump) {
   const Loaded l = load(machines_dir + "marlin-m503.txt");
   const MachineConfig& m = l.config.machine;
   EXPECT_EQ(l.import.format, "marlin");
-  EXPECT_EQ(m.arm_length, 269.0);
-  EXPECT_EQ(m.delta_radius, 134.4);
-  EXPECT_EQ(m.tower_angles, (std::array<double, 3>{210, 330, 90}));
-  EXPECT_EQ(m.tower_angle_trim, (std::array<double, 3>{0.25, -0.31, 0}));
-  EXPECT_EQ(m.arm_length_trim, (std::array<double, 3>{0.12, -0.08, 0}));
+  EXPECT_EQ(m.delta.arm_length, 269.0);
+  EXPECT_EQ(m.delta.delta_radius, 134.4);
+  EXPECT_EQ(m.delta.tower_angle, (std::array<double, 3>{210, 330, 90}));
+  EXPECT_EQ(m.delta.angle_trim, (std::array<double, 3>{0.25, -0.31, 0}));
+  EXPECT_EQ(m.delta.arm_length_trim, (std::array<double, 3>{0.12, -0.08, 0}));
   // position_endstop = H - adjustment; G28 ends at (0, 0, H).
   EXPECT_EQ(m.position_endstop, (std::array<double, 3>{295.6 + 0.42, 295.6 + 0.18, 295.6}));
   EXPECT_EQ(home_position(m), Eigen::Vector3d(0, 0, 295.6));
@@ -321,7 +321,7 @@ StartBlock read_start_block(const std::string& text) {
 TEST(MarlinDelta, StartBlockOfAGcodeFileStopsAtTheFirstMove) {
   const StartBlock b = read_start_block("M665 L250 R100 H300\nG28\nG1 Z10 F600\nM665 R120\n");
   EXPECT_EQ(b.first_move, 3u);
-  EXPECT_EQ(b.config.machine.delta_radius, 100.0);
+  EXPECT_EQ(b.config.machine.delta.delta_radius, 100.0);
   EXPECT_EQ(b.sources.at("machine.delta_radius"), "start.gcode:1 M665 R");
 }
 
@@ -330,7 +330,7 @@ TEST(MarlinDelta, StartBlockOfAGcodeFileStopsAtTheFirstMove) {
 TEST(MarlinDelta, G00EndsTheStartBlock) {
   const StartBlock b = read_start_block("M665 L250 R100 H300\nG28\nG00 X10 Z10\nM665 R120\n");
   EXPECT_EQ(b.first_move, 3u);
-  EXPECT_EQ(b.config.machine.delta_radius, 100.0);
+  EXPECT_EQ(b.config.machine.delta.delta_radius, 100.0);
 }
 
 // Marlin 2.1 (motion.cpp, set_axis_is_at_home): a delta with a probe homes to
@@ -448,7 +448,7 @@ TEST(MachineConfigYaml, SetOverridesAndIsRecorded) {
   Loaded l = load(machines_dir + "calibrated-delta.cfg");
   apply_override(l.config, "machine.print_radius=95", l.sources);
   apply_override(l.config, "machine.position_endstop=null", l.sources);
-  EXPECT_EQ(l.config.machine.print_radius, 95.0);
+  EXPECT_EQ(l.config.machine.delta.print_radius, 95.0);
   EXPECT_FALSE(l.config.machine.position_endstop.has_value());
   EXPECT_EQ(l.sources.at("machine.print_radius"), "--set machine.print_radius=95");
 }

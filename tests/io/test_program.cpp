@@ -21,10 +21,10 @@ using namespace steadyfeed;
 struct Collect final : TickSink {
   std::vector<TickRecord> ticks;
   std::vector<RunStats> runs;
-  std::vector<ProgramWarning> warnings;
+  std::vector<Warning> warnings;
   void on_tick(const TickRecord& r) override { ticks.push_back(r); }
   void on_run(const RunStats& s) override { runs.push_back(s); }
-  void on_warning(const ProgramWarning& w) override { warnings.push_back(w); }
+  void on_warning(const Warning& w) override { warnings.push_back(w); }
 };
 
 Run make_run(RunKind kind, const std::vector<Eigen::Vector3d>& pts, double e0, double per_mm,
@@ -68,6 +68,52 @@ void check_stream(const std::vector<TickRecord>& ticks, double ts, double vmax) 
     }
   }
   EXPECT_EQ(ticks.back().speed, 0.0);
+}
+
+// A machine keeps the limits its kinematics enforces and no others: a delta's carriages (its
+// tool limits are only recorded, as Klipper's), a Cartesian tool's speed and acceleration.
+TEST(ProgramMachine, KeepsTheLimitsOfItsKinematics) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  Config config = default_config();
+  config.machine.limits.max_joint_velocity = 111;
+  config.machine.limits.max_joint_acceleration = 2222;
+  config.machine.limits.max_speed = 333;
+  config.machine.limits.max_acceleration = 4444;
+  const Machine delta = make_machine(config.machine);
+  EXPECT_EQ(delta.limits.max_joint_velocity, 111);
+  EXPECT_EQ(delta.limits.max_joint_acceleration, 2222);
+  EXPECT_EQ(delta.limits.max_speed, inf);
+  EXPECT_EQ(delta.limits.max_acceleration, inf);
+  EXPECT_EQ(tick_speed_limit(delta), 111);
+  EXPECT_EQ(tick_acceleration_limit(delta), 2222);
+  config.machine.kinematics = Kinematics::cartesian;
+  const Machine cartesian = make_machine(config.machine);
+  EXPECT_EQ(cartesian.limits.max_joint_velocity, inf);
+  EXPECT_EQ(cartesian.limits.max_joint_acceleration, inf);
+  EXPECT_EQ(cartesian.limits.max_speed, 333);
+  EXPECT_EQ(cartesian.limits.max_acceleration, 4444);
+  EXPECT_EQ(tick_speed_limit(cartesian), 333);
+  EXPECT_EQ(tick_acceleration_limit(cartesian), 4444);
+}
+
+// The planner section of a configuration is the settings object itself: nothing is lost or
+// renamed between the file and the planner.
+TEST(ProgramMachine, SettingsAreTheConfiguredOnes) {
+  Config config = default_config();
+  apply_override(config, "planner.speed=33");
+  apply_override(config, "planner.blend.delta=0.7");
+  apply_override(config, "planner.reversal_angle=170");
+  const ProgramSettings s = program_settings(config, "x.gcode");
+  EXPECT_EQ(s.file_name, "x.gcode");
+  EXPECT_TRUE(s.speed_overrides_feed);
+  EXPECT_EQ(s.motion.speed, 33);
+  EXPECT_EQ(s.path.blend.sizing, BlendSizing::delta);
+  EXPECT_EQ(s.path.blend.size, 0.7);
+  EXPECT_EQ(s.path.reversal_angle_deg, 170);
+  apply_override(config, "planner.speed=null");
+  EXPECT_FALSE(program_settings(config, "x.gcode").speed_overrides_feed);
+  EXPECT_EQ(program_settings(config, "x.gcode").motion.speed, MotionSettings{}.speed);
+  EXPECT_EQ(parse_options(config).arc_chord_tolerance, ParseOptions{}.arc_chord_tolerance);
 }
 
 TEST(Program, ExtruderFollowsArcLengthAndEndsOnLastE) {
@@ -191,7 +237,7 @@ TEST(Program, RippleIsMeasuredAndTiny) {
 TEST(Program, StrictInfeasibleThrows) {
   Collect sink;
   Config config = default_config();
-  config.machine.max_joint_acceleration = 10;
+  config.machine.limits.max_joint_acceleration = 10;
   ProgramSettings s = settings_for(40);
   s.strict = true;
   s.speed_policy = SpeedPolicy::fixed;  // --strict is for the constant-speed policies
@@ -234,8 +280,8 @@ struct SharpCornerCase {
     pts = {{0, 0, 0}, {30, 0, 0}, p2, p3, p3 + Eigen::Vector3d(-20, 0, 0)};
     Config config = default_config();
     config.machine.kinematics = Kinematics::cartesian;
-    config.machine.max_acceleration = max_acceleration;
-    config.machine.max_speed = 300;
+    config.machine.limits.max_acceleration = max_acceleration;
+    config.machine.limits.max_speed = 300;
     machine = make_machine(config.machine);
     settings = settings_for(20);
     settings.motion.acceleration = 20;  // ramps below the tool limit
@@ -307,7 +353,7 @@ TEST(Program, CornerTooSlowForAnyUsefulSpeedBecomesAnExactStop) {
 
   // The stop is reported with its G-code line and position.
   bool reported = false;
-  for (const ProgramWarning& w : sink.warnings) {
+  for (const Warning& w : sink.warnings) {
     if (w.line == run.vertices[2].line && w.message.find("exact stop") != std::string::npos &&
         w.message.find("(30, 20, 0)") != std::string::npos)
       reported = true;

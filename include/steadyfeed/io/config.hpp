@@ -10,10 +10,14 @@
 #include <utility>
 #include <vector>
 
+#include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/core/motion_profile.hpp"
+#include "steadyfeed/core/stepper.hpp"
+#include "steadyfeed/io/gcode.hpp"
 #include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/plan/feasibility.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
 #include "steadyfeed/plan/speed_policy.hpp"
-#include "steadyfeed/core/stepper.hpp"
 
 namespace steadyfeed {
 
@@ -29,46 +33,32 @@ enum class OutputFormat {
   bin,  // packed little-endian doubles, one record per servo tick
 };
 
-// Geometry and limits of the machine.
+// The limits of the shipped configuration (config/default.yaml), the defaults of the
+// machine.max_* keys. A bare MachineLimits has none (every field infinite): it is what a scan
+// checks, and only a configuration knows a printer.
+inline MachineLimits default_machine_limits() {
+  MachineLimits limits;
+  limits.max_joint_velocity = 300.0;       // carriage speed, delta [mm/s]
+  limits.max_joint_acceleration = 3000.0;  // carriage acceleration, delta [mm/s^2]
+  limits.max_acceleration = 3000.0;        // tool acceleration, Cartesian [mm/s^2]
+  limits.max_speed = 300.0;                // tool speed, Cartesian [mm/s]
+  return limits;
+}
+
+// Geometry and limits of the machine. The delta geometry and the limits are the library's own
+// types, so that each setting has one default and one check.
 struct MachineConfig {
   // Kinematics type [-].
   Kinematics kinematics = Kinematics::delta;
-  // Centre to carriage arm joint, horizontally, minus the effector joint offset [mm].
-  double delta_radius = 105.0;
-  // Diagonal rod length, joint to joint [mm].
-  double arm_length = 250.0;
-  // Angles of towers A, B, C about the centre, counter-clockwise from +x [deg].
-  std::array<double, 3> tower_angles = {210.0, 330.0, 90.0};
-  // Per-tower correction added to delta_radius, towers A, B, C [mm].
-  std::array<double, 3> tower_radius_trim = {0.0, 0.0, 0.0};
-  // Per-tower correction added to tower_angles, towers A, B, C [deg].
-  std::array<double, 3> tower_angle_trim = {0.0, 0.0, 0.0};
-  // Per-tower correction added to arm_length, towers A, B, C [mm].
-  std::array<double, 3> arm_length_trim = {0.0, 0.0, 0.0};
-  // Per-tower constant added to every joint value q_i, towers A, B, C [mm]: it moves the zero of
-  // the joint coordinate only. 0 makes q_i the carriage height Klipper's stepper positions use
-  // (z + sqrt(L_i^2 - dx_i^2 - dy_i^2)); not the place for Klipper's position_endstop.
-  std::array<double, 3> carriage_offsets = {0.0, 0.0, 0.0};
-  // Lowest allowed carriage height [mm].
-  double carriage_min = 0.0;
-  // Highest allowed carriage height [mm].
-  double carriage_max = 550.0;
-  // Smallest allowed angle between an arm and the horizontal plane [deg].
-  double min_arm_angle = 20.0;
-  // Carriage speed limit (delta) [mm/s].
-  double max_joint_velocity = 300.0;
-  // Carriage acceleration limit (delta) [mm/s^2].
-  double max_joint_acceleration = 3000.0;
-  // Tool acceleration limit (Cartesian) [mm/s^2].
-  double max_acceleration = 3000.0;
-  // Tool speed limit (Cartesian) [mm/s].
-  double max_speed = 300.0;
-  // Radius about the centre that bounds the tool's XY position (delta; Klipper's print_radius
-  // as Klipper applies it), narrowed near the top as Klipper does once position_endstop is set;
-  // unset: no bound [mm].
-  std::optional<double> print_radius;
-  // Lowest allowed tool z (delta; Klipper's minimum_z_position); unset: no bound [mm].
-  std::optional<double> minimum_z_position;
+  // Delta geometry, keys machine.delta_radius to machine.min_arm_angle, machine.print_radius
+  // (unset: infinite) and machine.minimum_z_position (unset: -infinite; its min_z). Its max_z,
+  // taper_z and home are no keys and stay unbounded here: delta_geometry() derives them from
+  // position_endstop and home_position.
+  LinearDeltaGeometry delta;
+  // Keys machine.max_joint_velocity, max_joint_acceleration (carriages, enforced on a delta),
+  // max_acceleration and max_speed (tool, enforced on a Cartesian machine); make_machine()
+  // keeps the pair of the kinematics.
+  MachineLimits limits = default_machine_limits();
   // Per tower A, B, C: the nozzle's z at x = y = 0 when that tower's carriage is at its endstop
   // (Klipper's position_endstop; Marlin's M665 H minus the M666 adjustment). Sets the top of the
   // delta workspace and where G28 leaves the tool; unset: no top, G28 goes to the origin [mm].
@@ -84,54 +74,39 @@ struct MachineConfig {
   std::optional<std::array<double, 3>> position_max;
 };
 
-// Corner blending. Exactly one of `delta` and `tolerance` holds a value.
-struct BlendConfig {
-  // Curve type [-].
-  BlendShape shape = BlendShape::parabola;
-  // Distance from the corner along each edge where the blend starts [mm]; clears `tolerance`.
-  std::optional<double> delta;
-  // Largest distance between the blend and the corner point [mm]; clears `delta`.
-  std::optional<double> tolerance = 0.05;
-  // Middle weight of a rational blend, >= 0 [-].
-  double weight = 2.0;
-};
-
-// Speed of point lists when planner.speed is unset [mm/s].
-constexpr double point_list_speed = 40.0;
-
-// Path building and stepping.
-struct PlannerConfig {
-  // Servo tick period [s].
-  double servo_period = 0.001;
-  // Speed of extrusion moves [mm/s]. Unset: every G-code move runs at its own F, point lists and
-  // demos at point_list_speed. Set: it replaces the F of every extrusion move.
-  std::optional<double> speed;
-  // Tangential acceleration of the start and stop ramps [mm/s^2].
-  double acceleration = 1000.0;
-  // Speed of non-extruding moves [mm/s].
+// Everything ProgramPlanner needs besides the machine: the `planner` section of the
+// configuration (the keys are named per field) and a few settings a host program sets.
+struct ProgramSettings {
+  // Corner blending, keys planner.blend.*, planner.merge_distance, planner.collinear_angle and
+  // planner.reversal_angle; per-vertex overrides are no key.
+  PathSettings path;
+  // Keys planner.servo_period and planner.acceleration (until an M204). speed is planner.speed
+  // when set (speed_overrides_feed), else the speed of point lists and demos.
+  MotionSettings motion;
+  // Speed of travel moves before the file sets an F, key planner.travel_speed [mm/s].
   double travel_speed = 150.0;
-  // Stepping method [-].
+  // motion.speed replaces the F of every extrusion move: planner.speed is set [-].
+  bool speed_overrides_feed = false;
+  // Stepping method, key planner.stepper [-].
   StepperMode stepper = StepperMode::exact;
-  // Cruise speed choice [-].
+  // Speed along each path, key planner.speed_policy: profile (every limit kept), or one speed
+  // per path: fixed (reported when infeasible) or max_feasible [-].
   SpeedPolicy speed_policy = SpeedPolicy::profile;
-  // Speed floor: a corner that needs a lower speed becomes an exact stop [mm/s].
+  // Key planner.min_corner_speed: blends whose own max constant speed is below this become
+  // exact stops: the run is split there, the tool comes to rest exactly on the vertex, and the
+  // pieces' speeds are chosen without that corner. fixed and max_feasible only; needs
+  // feasibility_scan; 0 disables [mm/s].
   double min_corner_speed = 1.0;
-  // Turn angle at or above which a corner is a reversal (exact stop, no blend) [deg].
-  double reversal_angle = 175.0;
-  // Turn angle below which consecutive edges count as collinear (no blend) [deg].
-  double collinear_angle = 0.01;
-  // Consecutive points closer than this are merged [mm].
-  double merge_distance = 1e-9;
-  // Corner blending.
-  BlendConfig blend;
-};
-
-// G-code reading.
-struct GcodeConfig {
-  // Largest chord error when G2/G3 arcs are split into lines [mm].
-  double arc_tolerance = 0.002;
-  // Skip malformed lines with a warning instead of failing [-].
-  bool skip_malformed = false;
+  // Input name used in messages and error locations; no key (program_settings() sets it).
+  std::string file_name;
+  // Throw Error(infeasible) when a tick exceeds a machine limit, instead of a warning; no key
+  // (planner_cli --strict) [-].
+  bool strict = false;
+  // A run starting farther than this from the last position gets a travel before it; no key
+  // [mm].
+  double gap_distance = 1e-6;
+  // Run the joint-limit scan of feasibility.hpp before stepping each path; no key [-].
+  bool feasibility_scan = true;
 };
 
 // Setpoint output.
@@ -147,19 +122,17 @@ struct Config {
   // Machine geometry and limits.
   MachineConfig machine;
   // Planner settings.
-  PlannerConfig planner;
-  // G-code reader settings.
-  GcodeConfig gcode;
+  ProgramSettings planner;
+  // G-code reader settings, keys gcode.arc_tolerance and gcode.skip_malformed; the homing
+  // fields are no keys: parse_options() derives them from the machine.
+  ParseOptions gcode;
   // Output settings.
   OutputConfig output;
 };
 
-// Field-by-field equality (exact comparison of doubles).
-bool operator==(const MachineConfig& a, const MachineConfig& b);
-bool operator==(const BlendConfig& a, const BlendConfig& b);
-bool operator==(const PlannerConfig& a, const PlannerConfig& b);
-bool operator==(const GcodeConfig& a, const GcodeConfig& b);
-bool operator==(const OutputConfig& a, const OutputConfig& b);
+// Equal in every configuration key (the values flatten() prints, which round-trip doubles
+// exactly); fields that are no key (ProgramSettings::file_name, ParseOptions::chunk_size, ...)
+// are not compared.
 bool operator==(const Config& a, const Config& b);
 inline bool operator!=(const Config& a, const Config& b) {
   return !(a == b);
@@ -193,9 +166,9 @@ Config load_config_string(const std::string& yaml, const std::string& display_na
 void apply_override(Config& config, const std::string& assignment);
 
 // Checks a whole Config, e.g. one built in code or after the last --set: every value as the loader
-// does (type, range, finite), then the settings that involve several keys: carriage_min <
-// carriage_max, arm_length + trim > delta_radius + trim > 0 for each tower (delta kinematics),
-// collinear_angle < reversal_angle, exactly one of blend delta/tolerance. Throws
+// does (type, range, finite), then the settings that involve several keys: for a delta, the
+// geometry as geometry_problem() checks it (with the bounds position_endstop gives) and every
+// carriage at its endstop within carriage_max; collinear_angle < reversal_angle. Throws
 // Error(ErrorKind::config) without a location.
 //
 //   apply_override(config, "machine.carriage_max=500");

@@ -5,15 +5,16 @@
 #include <Eigen/Core>
 
 #include "steadyfeed/core/cartesian.hpp"
-#include "steadyfeed/io/config.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/io/config.hpp"
 
 namespace steadyfeed {
 
-// The delta geometry of `config` with its tool bounds: print_radius, minimum_z_position and, with
-// position_endstop, Klipper's top: z at most the lowest position_endstop, the radius narrowing
-// above the height where the shortest arm of a carriage at its endstop stands vertical, and the
-// vertical through the home position allowed up to the home height. Not validated.
+// The delta geometry of `config` (MachineConfig::delta, print_radius and minimum_z_position
+// included) with the bounds derived from position_endstop, Klipper's top: z at most the lowest
+// position_endstop, the radius narrowing above the height where the shortest arm of a carriage at
+// its endstop stands vertical, and the vertical through the home position allowed up to the home
+// height. Not validated.
 //
 //   LinearDelta delta = make_linear_delta(delta_geometry(config.machine));
 LinearDeltaGeometry delta_geometry(const MachineConfig& config);
@@ -22,7 +23,7 @@ LinearDeltaGeometry delta_geometry(const MachineConfig& config);
 // where unset); throws Error(config) if a minimum exceeds its maximum.
 Cartesian cartesian_axes(const MachineConfig& config);
 
-// Carriage heights q [mm] (carriage_offsets included) of towers A, B, C at their endstops:
+// Carriage heights q [mm] (carriage offsets included) of towers A, B, C at their endstops:
 // position_endstop_i + sqrt(L_i^2 - R_i^2) + offset_i, with L_i and R_i trims applied. Needs
 // position_endstop.
 Eigen::Vector3d endstop_carriage_heights(const MachineConfig& config);

@@ -45,16 +45,19 @@
 #include <vector>
 
 #include "steadyfeed/core/cartesian.hpp"
-#include "steadyfeed/io/config.hpp"
-#include "steadyfeed/plan/feasibility.hpp"
-#include "steadyfeed/io/gcode.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
-#include "steadyfeed/plan/path_builder.hpp"
-#include "steadyfeed/io/point_list.hpp"
-#include "steadyfeed/plan/run_speed_plan.hpp"
 #include "steadyfeed/core/stepper.hpp"
+#include "steadyfeed/io/config.hpp"
+#include "steadyfeed/io/gcode.hpp"
+#include "steadyfeed/io/point_list.hpp"
+#include "steadyfeed/plan/feasibility.hpp"
+#include "steadyfeed/plan/path_builder.hpp"
+#include "steadyfeed/plan/run_speed_plan.hpp"
 
 namespace steadyfeed {
+
+// The part of `limits` that `kind` enforces, the rest infinite (see Machine::limits).
+MachineLimits enforced_limits(Kinematics kind, const MachineLimits& limits);
 
 // The machine a program is planned for: one of two kinematics, chosen at run time.
 struct Machine {
@@ -64,45 +67,24 @@ struct Machine {
   LinearDelta delta;
   // Cartesian kinematics (kind == cartesian).
   Cartesian cartesian;
-  // Joint speed limit: carriage speed (delta) or tool speed (cartesian) [mm/s].
-  double max_joint_velocity = 300.0;
-  // Joint acceleration limit: carriage (delta) or tool (cartesian) [mm/s^2].
-  double max_joint_acceleration = 3000.0;
+  // The limits planning and the tick check keep: a delta's carriage limits (its tool fields
+  // infinite, as Klipper enforces no tool limit there), a Cartesian machine's tool limits (its
+  // joint fields infinite).
+  MachineLimits limits = enforced_limits(Kinematics::delta, default_machine_limits());
 };
 
-// Everything ProgramPlanner needs besides the machine.
-struct ProgramSettings {
-  // Corner blending of every run.
-  PathSettings path;
-  // Extrusion speed of point lists (and of every extrusion move when speed_overrides_feed),
-  // acceleration until an M204 and servo period.
-  MotionSettings motion;
-  // Speed of travel moves before the file sets an F [mm/s].
-  double travel_speed = 150.0;
-  // motion.speed replaces the F of every extrusion move (the user set planner.speed) [-].
-  bool speed_overrides_feed = false;
-  // Stepping method.
-  StepperMode stepper = StepperMode::exact;
-  // Input name used in messages and error locations.
-  std::string file_name;
-  // Throw Error(infeasible) when a tick exceeds a machine limit, instead of a warning.
-  bool strict = false;
-  // A run starting farther than this from the last position gets a travel before it [mm].
-  double gap_distance = 1e-6;
-  // Speed along each path: profile (every limit kept), or one speed per path: fixed (reported
-  // when infeasible) or max_feasible.
-  SpeedPolicy speed_policy = SpeedPolicy::profile;
-  // Blends whose own max constant speed is below this become exact stops: the run is split
-  // there, the tool comes to rest exactly on the vertex, and the pieces' speeds are chosen
-  // without that corner. fixed and max_feasible only; needs feasibility_scan; 0 disables [mm/s].
-  double min_corner_speed = 1.0;
-  // Run the joint-limit scan of feasibility.hpp before stepping each path.
-  bool feasibility_scan = true;
-};
+// The speed limit of the per-tick check [mm/s]: each carriage's |qd| on a delta, the tool's |v|
+// on a Cartesian machine.
+double tick_speed_limit(const Machine& machine);
+// The acceleration limit of the per-tick check [mm/s^2]: each carriage's |qdd| on a delta, the
+// tool's |a| on a Cartesian machine; also the cap on M204 accelerations.
+double tick_acceleration_limit(const Machine& machine);
 
-// Library settings from a validated configuration; `file_name` names the input in messages.
+// The planner settings of a validated configuration (Config::planner) with `file_name`, which
+// names the input in messages.
 ProgramSettings program_settings(const Config& config, const std::string& file_name);
-// G-code reader settings from a configuration.
+// The G-code reader settings of a configuration (Config::gcode) with where G28 homes the
+// machine.
 ParseOptions parse_options(const Config& config);
 // The machine of a configuration; throws Error(config) for an impossible delta geometry.
 Machine make_machine(const MachineConfig& config);
@@ -121,12 +103,6 @@ struct TickRecord {
   Eigen::Vector3d joint_velocity = Eigen::Vector3d::Zero();      // qd [mm/s]
   Eigen::Vector3d joint_acceleration = Eigen::Vector3d::Zero();  // qdd [mm/s^2]
   RunKind kind = RunKind::travel;                                // what the run does [-]
-};
-
-// Something the planner did that deserves attention.
-struct ProgramWarning {
-  std::size_t line = 0;  // 1-based source line, 0 when not tied to one
-  std::string message;   // what happened
 };
 
 // A place where the profile policy runs below the requested feed because a limit needs it.
@@ -203,8 +179,8 @@ class TickSink {
   virtual void on_tick(const TickRecord& record) = 0;
   // After the last record of a run.
   virtual void on_run(const RunStats& stats) { (void)stats; }
-  // A warning of the planner or, forwarded, of the G-code reader.
-  virtual void on_warning(const ProgramWarning& warning) { (void)warning; }
+  // A warning of the planner or, forwarded, of the G-code reader (one type for both).
+  virtual void on_warning(const Warning& warning) { (void)warning; }
 };
 
 // Plans and steps runs as they arrive. It is a RunSink, so GcodeReader can feed it directly.
