@@ -6,13 +6,13 @@
 #include <cstdio>
 #include <vector>
 
-#include "steadyfeed/plan/limit_scan.hpp"
-#include "steadyfeed/plan/max_speed.hpp"
-#include "steadyfeed/plan/path_samples.hpp"
-#include "steadyfeed/plan/speed_choice.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
 #include "steadyfeed/io/config.hpp"
+#include "steadyfeed/plan/limit_scan.hpp"
+#include "steadyfeed/plan/max_speed.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
+#include "steadyfeed/plan/path_samples.hpp"
+#include "steadyfeed/plan/speed_choice.hpp"
 
 namespace {
 
@@ -46,10 +46,8 @@ int main() {
   PathSettings settings;
   settings.blend = {BlendShape::parabola, BlendSizing::delta, 0.45, 1.0};
   const Path path = build_paths(circle_points(), settings).runs.at(0);
-  const LinearDelta delta;      // default geometry: R = 105 mm, L = 250 mm
-  const MachineConfig machine;  // default limits of the shipped configuration
-  const MachineLimits limits{machine.max_joint_velocity, machine.max_joint_acceleration,
-                             machine.max_acceleration, machine.max_speed};
+  const LinearDelta delta;  // default geometry: R = 105 mm, L = 250 mm
+  const MachineLimits limits = default_machine_limits();  // of the shipped configuration
   MotionSettings motion;
   motion.speed = 5.0;           // mm/s
   motion.acceleration = 100.0;  // mm/s^2

@@ -17,17 +17,9 @@
 #include "steadyfeed/plan/max_speed.hpp"
 #include "steadyfeed/plan/path_samples.hpp"
 #include "steadyfeed/plan/ramp_bounds.hpp"
+#include "steadyfeed/plan/speed_policy.hpp"
 
 namespace steadyfeed {
-
-// How the speed along a run is chosen.
-enum class SpeedPolicy {
-  // Each stretch at its requested feed wherever every machine limit allows it, slower only
-  // around what needs it (run_speed_plan.hpp); constant through blends.
-  profile,
-  fixed,         // one speed per run, the run's lowest requested feed; infeasible runs reported
-  max_feasible,  // one speed per run: the highest up to that feed the machine limits allow
-};
 
 // What choose_speed() decided.
 struct SpeedChoice {
