@@ -25,6 +25,7 @@ steadyfeed_add_test(test_stepper SOURCES core/test_stepper.cpp)
 steadyfeed_add_test(test_degenerate SOURCES plan/test_degenerate.cpp)
 steadyfeed_add_test(test_program SOURCES io/test_program.cpp)
 steadyfeed_add_test(test_speed_plan SOURCES plan/test_speed_plan.cpp)
+steadyfeed_add_test(test_s_curve SOURCES plan/test_s_curve.cpp)
 steadyfeed_add_test(test_setpoint_writer SOURCES io/test_setpoint_writer.cpp io/test_shortest_double.cpp
                                                   io/test_file_output.cpp)
 if(TARGET planner_cli)

@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include "counting_allocator.hpp"
-#include "steadyfeed/plan/feed_planner.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/plan/feed_planner.hpp"
 #include "stepper_fixtures.hpp"
 
 namespace {
@@ -62,13 +62,8 @@ TEST(RealTime, RationalBlendsAllocateNothing) {
   expect_run_allocates_nothing(set.runs.at(0), StepperMode::taylor);
 }
 
-// A planned profile with a slow stretch in the middle: the piece cursor, not only the segment
-// cursor, runs without allocating.
-TEST(RealTime, PlannedProfileAllocatesNothing) {
-  const Path path = fx::parabola_path(fx::polygon_circle(72, 20.0), 0.45);
-  const double L = path.length();
-  const PlannedProfile planned =
-      plan_profile({{L / 3, 20, 500}, {L / 3, 5, 500}, {L - 2 * (L / 3), 20, 500}}, 1e-3);
+// Steps `planned` on `path` in both modes, checking that no tick allocates.
+void expect_profile_allocates_nothing(const Path& path, const PlannedProfile& planned) {
   for (StepperMode mode : {StepperMode::exact, StepperMode::taylor}) {
     Stepper stepper(path, planned.view(), mode);
     Setpoint sp;
@@ -80,6 +75,27 @@ TEST(RealTime, PlannedProfileAllocatesNothing) {
     EXPECT_EQ(fx::allocation_count() - before, 0);
     EXPECT_GT(ticks, 1000);
   }
+}
+
+// A planned profile with a slow stretch in the middle: the piece cursor, not only the segment
+// cursor, runs without allocating.
+TEST(RealTime, PlannedProfileAllocatesNothing) {
+  const Path path = fx::parabola_path(fx::polygon_circle(72, 20.0), 0.45);
+  const double L = path.length();
+  expect_profile_allocates_nothing(
+      path, plan_profile({{L / 3, 20, 500}, {L / 3, 5, 500}, {L - 2 * (L / 3), 20, 500}}, 1e-3));
+}
+
+// The same with S-curves (pieces with jerk, SpeedStretch::jerk > 0).
+TEST(RealTime, JerkLimitedProfileAllocatesNothing) {
+  const Path path = fx::parabola_path(fx::polygon_circle(72, 20.0), 0.45);
+  const double L = path.length();
+  const PlannedProfile planned = plan_profile(
+      {{L / 3, 20, 500, 20000}, {L / 3, 5, 500, 20000}, {L - 2 * (L / 3), 20, 500, 20000}}, 1e-3);
+  bool jerk = false;
+  for (const auto& p : planned.pieces) jerk = jerk || p.j != 0;
+  ASSERT_TRUE(jerk);
+  expect_profile_allocates_nothing(path, planned);
 }
 
 }  // namespace

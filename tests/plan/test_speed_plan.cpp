@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "steadyfeed/core/cartesian.hpp"
-#include "steadyfeed/plan/feed_planner.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/core/stepper.hpp"
+#include "steadyfeed/plan/feed_planner.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
 #include "steadyfeed/plan/run_speed_plan.hpp"
-#include "steadyfeed/core/stepper.hpp"
 
 namespace {
 
@@ -266,9 +266,11 @@ double measured_ratio(const Path& path, const K& kin, const PlannedProfile& prof
 // Random polylines, limits and feeds on both machines: at every tick every limit holds as
 // measured by finite differences of the joint positions (up to their discretisation: a
 // central difference over 2 Ts averages the acceleration, so it never exceeds the largest),
-// no speed exceeds its feed, and ramps occur only where a cap needs them.
+// no speed exceeds its feed, and ramps occur only where a cap needs them. With a jerk limit
+// (> 0 [mm/s^3]) the tangential acceleration, by finite differences of the stepped speed, also
+// stays within the stretches' and changes by at most jerk * Ts between ticks.
 template <typename K>
-void random_runs(const K& kin, bool delta, unsigned seed) {
+void random_runs(const K& kin, bool delta, unsigned seed, double jerk = 0) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), feed(5.0, 150.0), acc(200.0, 3000.0);
   for (int c = 0; c < sweep_count(12); ++c) {
@@ -294,9 +296,11 @@ void random_runs(const K& kin, bool delta, unsigned seed) {
     std::vector<SpeedStretch> st;
     std::vector<double> begin;
     for (const Segment<double>& seg : path.segments()) {
-      st.push_back({seg.length, feed(rng), acc(rng)});
+      st.push_back({seg.length, feed(rng), acc(rng), jerk});
       begin.push_back(seg.start);
     }
+    double a_max = 0;
+    for (const SpeedStretch& x : st) a_max = std::max(a_max, x.acceleration);
     const RunSpeedPlan plan = plan_run_speed(path, kin, lim, st, begin, 1e-3);
     double speed_ratio = 0;
     const double ratio = measured_ratio(path, kin, plan.profile, lim, 1e-3, speed_ratio);
@@ -307,8 +311,15 @@ void random_runs(const K& kin, bool delta, unsigned seed) {
     Setpoint sp, prev;
     bool started = false;
     std::size_t stretch = 0;
+    double a_prev = 0;
     while (stepper.step(sp) == StepStatus::working) {
       stretch = detail::stretch_at(plan.begin, sp.s, stretch);
+      if (jerk > 0 && started) {
+        const double a = (sp.speed - prev.speed) / 1e-3;
+        EXPECT_LE(std::fabs(a), a_max * (1 + 1e-9) + 1e-6) << "case " << c;
+        EXPECT_LE(std::fabs(a - a_prev), jerk * 1e-3 * (1 + 1e-9) + 1e-6) << "case " << c;
+        a_prev = a;
+      }
       EXPECT_LE(sp.speed, plan.requested[stretch] * (1 + 1e-9));
       if (started && sp.tangential_acceleration == 0 && prev.tangential_acceleration == 0 &&
           sp.speed == prev.speed && sp.speed > 0) {
@@ -326,6 +337,14 @@ TEST(SpeedPlan, RandomRunsKeepCartesianLimitsByFiniteDifferences) {
 
 TEST(SpeedPlan, RandomRunsKeepDeltaLimitsByFiniteDifferences) {
   random_runs(LinearDelta{}, true, 4);
+}
+
+TEST(SpeedPlan, RandomJerkLimitedRunsKeepCartesianLimitsByFiniteDifferences) {
+  random_runs(Cartesian{}, false, 5, 30000);
+}
+
+TEST(SpeedPlan, RandomJerkLimitedRunsKeepDeltaLimitsByFiniteDifferences) {
+  random_runs(LinearDelta{}, true, 6, 30000);
 }
 
 }  // namespace

@@ -151,9 +151,42 @@ void repair_stretch(RunSpeedPlan& plan, std::size_t j, const PathSample& p, doub
   plan.bindings[j] = {true, plan.bindings[j].speed, kind, joint, p.where.s, p.where.position};
 }
 
-// Speed at arc length s on piece q [mm/s].
+// Speed at arc length s on piece q of constant acceleration [mm/s].
 inline double speed_on(const ProfilePiece<double>& q, double s) {
   return std::sqrt(std::max(q.v0 * q.v0 + 2 * q.a0 * (s - q.s0), 0.0));
+}
+
+// Speed and tangential acceleration of a profile at one arc length [mm/s, mm/s^2].
+struct PieceState {
+  double v = 0, a = 0;
+};
+
+// Time [s] after piece q's start at which it reaches arc length s, within [0, duration]: s(tau)
+// increases (v >= 0 on a piece), so Newton's method kept inside a shrinking bracket finds it.
+inline double time_on(const ProfilePiece<double>& q, double s, double duration) {
+  const double ds = s - q.s0;
+  double lo = 0, hi = std::max(duration, 0.0);
+  double tau = q.v0 > 0 ? std::clamp(ds / q.v0, lo, hi) : 0.5 * hi;
+  for (int i = 0; i < 100 && hi - lo > 1e-15 * hi; ++i) {
+    const double f = tau * (q.v0 + tau * (q.a0 / 2 + tau * q.j / 6)) - ds;
+    (f > 0 ? hi : lo) = tau;
+    const double slope = q.v0 + tau * (q.a0 + tau * q.j / 2);
+    double next = slope > 0 ? tau - f / slope : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (next == tau) break;
+    tau = next;
+  }
+  return tau;
+}
+
+// Speed and acceleration at arc length s on piece k of `profile`: in closed form on a piece of
+// constant acceleration, through time_on() on a piece with jerk.
+inline PieceState state_on(const PlannedProfile& profile, std::size_t k, double s) {
+  const ProfilePiece<double>& q = profile.pieces[k];
+  if (q.j == 0) return {speed_on(q, s), q.a0};
+  const double next = k + 1 < profile.pieces.size() ? profile.pieces[k + 1].t0 : profile.end_time;
+  const double tau = time_on(q, s, next - q.t0);
+  return {std::max(q.v0 + tau * (q.a0 + tau * q.j / 2), 0.0), q.a0 + tau * q.j};
 }
 
 // Index of the piece holding arc length s (binary search).
@@ -177,18 +210,19 @@ void ramp_blend_samples(const Path& path, const K& kin, const PlannedProfile& pr
   const double lo = seg.start, hi = seg.start + seg.length;
   const std::size_t k0 = piece_at(profile, lo), k1 = piece_at(profile, hi);
   bool ramp = false;
-  for (std::size_t k = k0; k <= k1; ++k) ramp = ramp || profile.pieces[k].a0 != 0;
+  for (std::size_t k = k0; k <= k1; ++k)
+    ramp = ramp || profile.pieces[k].a0 != 0 || profile.pieces[k].j != 0;
   if (!ramp) return;
   PathSample sample;
   const auto ratio_at = [&](double u) {
     if (!evaluate_sample(path, kin, first->where.segment, u, sample)) return 0.0;
-    const ProfilePiece<double>& q = profile.pieces[piece_at(profile, sample.where.s)];
-    return limit_ratio<K>(sample, lim, speed_on(q, sample.where.s), q.a0);
+    const PieceState q = state_on(profile, piece_at(profile, sample.where.s), sample.where.s);
+    return limit_ratio<K>(sample, lim, q.v, q.a);
   };
   std::vector<Probe> probes;
   for (const PathSample* p = first; p != last; ++p) {
-    const ProfilePiece<double>& q = profile.pieces[piece_at(profile, p->where.s)];
-    probes.push_back({p->where.u, limit_ratio<K>(*p, lim, speed_on(q, p->where.s), q.a0)});
+    const PieceState q = state_on(profile, piece_at(profile, p->where.s), p->where.s);
+    probes.push_back({p->where.u, limit_ratio<K>(*p, lim, q.v, q.a)});
   }
   std::size_t m = 0;
   for (std::size_t i = 1; i < probes.size(); ++i)
@@ -232,18 +266,35 @@ void charge_sample(const Path& path, const PathSample& p, const MachineLimits& l
     // A piece that just touches the segment's end is stepped on the neighbouring segment.
     if (std::fabs(s - span.lo) <= tol && !(hi > s + tol)) continue;
     if (std::fabs(s - span.hi) <= tol && !(lo < s - tol)) continue;
-    const double v = speed_on(pieces[k], std::clamp(s, lo, hi));
+    const PieceState q = state_on(plan.profile, k, std::clamp(s, lo, hi));
+    const double v = q.v;
     double allowed = 0;
-    if (!breaks_limits<K>(p, lim, v, pieces[k].a0, 1 - speed_plan_margin / 2, allowed)) continue;
+    if (!breaks_limits<K>(p, lim, v, q.a, 1 - speed_plan_margin / 2, allowed)) continue;
     const SegmentSpan common{std::max(lo, span.lo), std::min(hi, span.hi), tol};
     const std::size_t j = stretch_at(plan.begin, common.inside(s), 0);
     if (!worst[j].found || allowed < worst[j].allowed) worst[j] = {true, p, v, allowed};
   }
 }
 
-// Checks the planned profile at every sample of `grid`, and on every blend a ramp crosses at
-// its worst point and at each piece boundary (ramp_blend_samples()), against the limits scaled
-// by 1 - speed_plan_margin / 2 (charge_sample()). Returns the worst violation of each stretch.
+// Appends to `extra` a sample at every boundary of a piece with jerk, on lines too: a triangle
+// in acceleration peaks there, between the grid's samples.
+template <typename K>
+void jerk_boundary_samples(const Path& path, const K& kin, const PlannedProfile& profile,
+                           std::vector<PathSample>& extra) {
+  PathSample sample;
+  for (std::size_t k = 1; k < profile.pieces.size(); ++k) {
+    if (profile.pieces[k].j == 0 && profile.pieces[k - 1].j == 0) continue;
+    const double sb = profile.pieces[k].s0;
+    if (!(sb > 0 && sb < path.length())) continue;
+    const auto at = path.locate(sb);
+    if (evaluate_sample(path, kin, at.segment, at.u, sample)) extra.push_back(sample);
+  }
+}
+
+// Checks the planned profile at every sample of `grid`, on every blend a ramp crosses at its
+// worst point and at each piece boundary (ramp_blend_samples()), and at every boundary of a
+// piece with jerk (jerk_boundary_samples()), against the limits scaled by
+// 1 - speed_plan_margin / 2 (charge_sample()). Returns the worst violation of each stretch.
 template <typename K>
 std::vector<StretchViolation> find_violations(const Path& path, const K& kin,
                                               const std::vector<PathSample>& grid,
@@ -255,6 +306,7 @@ std::vector<StretchViolation> find_violations(const Path& path, const K& kin,
     if (path.segment(grid[a].where.segment).kind != SegmentKind::line)
       ramp_blend_samples<K>(path, kin, plan.profile, lim, grid.data() + a, grid.data() + b, extra);
   }
+  jerk_boundary_samples<K>(path, kin, plan.profile, extra);
   std::vector<StretchViolation> worst(plan.stretches.size());
   const double tol = 1e-9 * std::max(1.0, path.length());
   for (const PathSample& p : grid) charge_sample<K>(path, p, lim, plan, tol, worst);
