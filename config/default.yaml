@@ -73,6 +73,14 @@ planner:
   # M204 values (P or S for extrusion, T or S for travel, R for retraction) replace it,
   # capped at machine.max_acceleration (Cartesian) or machine.max_joint_acceleration (delta).
   acceleration: 1000
+  # Jerk limit of speed changes [mm/s^3], > 0. Left unset (as here), speeds change at constant
+  # acceleration (trapezoids: the acceleration steps at the start and end of every change).
+  # When set (--set planner.max_jerk=50000), every change of speed_policy: profile is an
+  # S-curve: the acceleration rises and falls at this rate, from and back to zero, with no
+  # step; each change takes about acceleration / max_jerk seconds longer. This is not Marlin's
+  # "jerk" (a speed change allowed instantly at a corner) nor its junction deviation; Klipper
+  # has no jerk limit.
+  # max_jerk: 50000
   # Speed of non-extruding moves until the file sets an F [mm/s], > 0.
   travel_speed: 150
   # Stepping method [-]: exact (arc-length table, no drift) or taylor (second-order step).

@@ -40,7 +40,8 @@ bool operator==(const BlendConfig& a, const BlendConfig& b) {
 
 bool operator==(const PlannerConfig& a, const PlannerConfig& b) {
   return a.servo_period == b.servo_period && a.speed == b.speed &&
-         a.acceleration == b.acceleration && a.travel_speed == b.travel_speed &&
+         a.acceleration == b.acceleration && a.max_jerk == b.max_jerk &&
+         a.travel_speed == b.travel_speed &&
          a.stepper == b.stepper && a.speed_policy == b.speed_policy &&
          a.min_corner_speed == b.min_corner_speed && a.reversal_angle == b.reversal_angle &&
          a.collinear_angle == b.collinear_angle && a.merge_distance == b.merge_distance &&
@@ -398,6 +399,9 @@ const std::vector<Entry>& entries() {
     t.push_back(number_entry(
         "planner.acceleration", [](auto& c) -> auto& { return c.planner.acceleration; }, kPositive,
         "[mm/s^2]"));
+    t.push_back(optional_number_entry(
+        "planner.max_jerk", [](auto& c) -> auto& { return c.planner.max_jerk; }, kPositive,
+        "[mm/s^3]"));
     t.push_back(number_entry(
         "planner.travel_speed", [](auto& c) -> auto& { return c.planner.travel_speed; }, kPositive,
         "[mm/s]"));

@@ -28,6 +28,7 @@ ProgramSettings program_settings(const Config& config, const std::string& file_n
   out.path.reversal_angle_deg = p.reversal_angle;
   out.motion = {p.speed.value_or(point_list_speed), p.acceleration, p.servo_period};
   out.speed_overrides_feed = p.speed.has_value();
+  out.max_jerk = p.max_jerk;
   out.travel_speed = p.travel_speed;
   out.stepper = p.stepper;
   out.speed_policy = p.speed_policy;
@@ -477,7 +478,8 @@ RunSpeedPlan ProgramPlanner::plan_profile_path(const K& kinematics, const Path& 
   PathStretches out;
   const auto push = [&](double begin, double length, double feed, double acceleration,
                         std::size_t vertex) {
-    out.stretches.push_back({std::max(length, 0.0), feed, acceleration});
+    out.stretches.push_back(
+        {std::max(length, 0.0), feed, acceleration, settings_.max_jerk.value_or(0.0)});
     out.begin.push_back(begin);
     out.vertex.push_back(vertex);
   };

@@ -160,6 +160,7 @@ std::vector<OverrideCase> override_cases() {
       {"planner.speed", "30", [](const Config& c) { return c.planner.speed == 30; }},
       {"planner.acceleration", "500",
        [](const Config& c) { return c.planner.acceleration == 500; }},
+      {"planner.max_jerk", "20000", [](const Config& c) { return c.planner.max_jerk == 20000; }},
       {"planner.travel_speed", "120",
        [](const Config& c) { return c.planner.travel_speed == 120; }},
       {"planner.stepper", "taylor",

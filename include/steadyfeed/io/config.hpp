@@ -116,6 +116,10 @@ struct PlannerConfig {
   std::optional<double> speed;
   // Tangential acceleration of the start and stop ramps [mm/s^2].
   double acceleration = 1000.0;
+  // Jerk limit of the profile policy's speed changes [mm/s^3], > 0: S-curves, the acceleration
+  // ramping at this rate so that it has no step. Unset: constant-acceleration ramps. Not
+  // Marlin's "jerk" (a speed change allowed at a corner); Klipper has no jerk limit.
+  std::optional<double> max_jerk;
   // Speed of non-extruding moves [mm/s].
   double travel_speed = 150.0;
   // Stepping method [-].

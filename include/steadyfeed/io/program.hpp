@@ -77,6 +77,8 @@ struct ProgramSettings {
   // Extrusion speed of point lists (and of every extrusion move when speed_overrides_feed),
   // acceleration until an M204 and servo period.
   MotionSettings motion;
+  // Jerk limit of every speed change of the profile policy [mm/s^3]; unset: trapezoids.
+  std::optional<double> max_jerk;
   // Speed of travel moves before the file sets an F [mm/s].
   double travel_speed = 150.0;
   // motion.speed replaces the F of every extrusion move (the user set planner.speed) [-].
