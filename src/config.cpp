@@ -289,6 +289,27 @@ Entry blend_size_entry(std::string key, BlendSizing sizing) {
   return entry;
 }
 
+// A number that may be unset; `null` (from apply_setting or --set) unsets it.
+template <class Field>
+Entry optional_number_entry(std::string key, Field field, Range range, const char* unit) {
+  Entry entry;
+  entry.key = key;
+  entry.set = [key, field, range, unit](Config& config, const YAML::Node& node,
+                                        const Origin& origin) {
+    if (node.IsNull()) {
+      field(config).reset();
+      return;
+    }
+    const double value = parse_number(node, key, origin);
+    check_range(value, range, unit, key, origin.at(node));
+    field(config) = value;
+  };
+  entry.text = [field](const Config& config) {
+    return field(config) ? number_text(*field(config)) : std::string("null");
+  };
+  return entry;
+}
+
 // A list of 3 numbers that may be unset; `null` unsets it.
 template <class Field>
 Entry optional_list_entry(std::string key, Field field, Range range, const char* unit) {
@@ -388,6 +409,9 @@ const std::vector<Entry>& entries() {
     t.push_back(number_entry(
         "planner.acceleration", [](auto& c) -> auto& { return c.planner.motion.acceleration; },
         kPositive, "[mm/s^2]"));
+    t.push_back(optional_number_entry(
+        "planner.max_jerk", [](auto& c) -> auto& { return c.planner.max_jerk; }, kPositive,
+        "[mm/s^3]"));
     t.push_back(number_entry(
         "planner.travel_speed", [](auto& c) -> auto& { return c.planner.travel_speed; }, kPositive,
         "[mm/s]"));

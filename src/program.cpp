@@ -469,7 +469,8 @@ RunSpeedPlan ProgramPlanner::plan_profile_path(const K& kinematics, const Path& 
   PathStretches out;
   const auto push = [&](double begin, double length, double feed, double acceleration,
                         std::size_t vertex) {
-    out.stretches.push_back({std::max(length, 0.0), feed, acceleration});
+    out.stretches.push_back(
+        {std::max(length, 0.0), feed, acceleration, settings_.max_jerk.value_or(0.0)});
     out.begin.push_back(begin);
     out.vertex.push_back(vertex);
   };

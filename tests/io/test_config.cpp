@@ -150,6 +150,7 @@ std::map<std::string, bool> library_unset() {
       {"machine.position_min", !machine.position_min},
       {"machine.position_max", !machine.position_max},
       {"planner.speed", !program.speed_overrides_feed},
+      {"planner.max_jerk", !program.max_jerk},
       {"planner.blend.delta", program.path.blend.sizing != BlendSizing::delta},
   };
 }
@@ -407,6 +408,7 @@ std::vector<OverrideCase> override_cases() {
        }},
       {"planner.acceleration", "500",
        [](const Config& c) { return c.planner.motion.acceleration == 500; }},
+      {"planner.max_jerk", "20000", [](const Config& c) { return c.planner.max_jerk == 20000; }},
       {"planner.travel_speed", "120",
        [](const Config& c) { return c.planner.travel_speed == 120; }},
       {"planner.stepper", "taylor",

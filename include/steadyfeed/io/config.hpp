@@ -83,6 +83,11 @@ struct ProgramSettings {
   // Keys planner.servo_period and planner.acceleration (until an M204). speed is planner.speed
   // when set (speed_overrides_feed), else the speed of point lists and demos.
   MotionSettings motion;
+  // Jerk limit of the profile policy's speed changes, key planner.max_jerk [mm/s^3], > 0:
+  // S-curves, the acceleration ramping at this rate so that it has no step. Unset:
+  // constant-acceleration ramps. Not Marlin's "jerk" (a speed change allowed at a corner);
+  // Klipper has no jerk limit.
+  std::optional<double> max_jerk;
   // Speed of travel moves before the file sets an F, key planner.travel_speed [mm/s].
   double travel_speed = 150.0;
   // motion.speed replaces the F of every extrusion move: planner.speed is set [-].
