@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <type_traits>
 #include <utility>
 
 #include "steadyfeed/core/interpolator.hpp"
@@ -68,9 +69,14 @@ std::string point_text(const Eigen::Vector3d& p) {
   return text;
 }
 
+// "<what> (x, y, z) mm is outside the workspace: <status> at <joint> (<sentence>)": the one
+// wording of a workspace error, for a path point, a smoothed-path setpoint or an E-only move.
 template <typename K>
-WorkspaceCheck workspace_of(const K& kinematics, const Eigen::Vector3d& p) {
-  return kinematics.workspace(p);
+std::string outside_text(const char* what, const Eigen::Vector3d& p, const WorkspaceCheck& check) {
+  std::string text = std::string(what) + " " + point_text(p) +
+                     " is outside the workspace: " + to_string(check.status);
+  if (check.joint >= 0) text += std::string(" at ") + K::joint_name(check.joint);
+  return text + " (" + describe(check.status) + ")";
 }
 
 }  // namespace
@@ -80,10 +86,17 @@ struct ProgramPlanner::PathMap {
   std::vector<double> knot_s, knot_l;           // piecewise linear map of path s to polyline length
   const std::vector<double>* poly_l = nullptr;  // polyline length at each run vertex [mm]
   const std::vector<double>* poly_e = nullptr;  // E at each run vertex [mm]
-  mutable std::size_t knot = 0, vertex = 0;     // cursors, only ever move forward
+  std::size_t first_edge = 0;                   // edge holding the path's start [-]
+  std::size_t knot = 0, vertex = 0;             // cursors, only ever moved forward by lookups
 
-  // Polyline arc length at path arc length s [mm].
-  double polyline_at(double s) const {
+  // Back to the path's start, for a second pass along it.
+  void rewind() {
+    knot = 0;
+    vertex = first_edge;
+  }
+
+  // Polyline arc length at path arc length s [mm]; moves the knot cursor forward.
+  double polyline_at(double s) {
     while (knot + 2 < knot_s.size() && s > knot_s[knot + 1]) ++knot;
     const double s0 = knot_s[knot], s1 = knot_s[knot + 1];
     const double l0 = knot_l[knot], l1 = knot_l[knot + 1];
@@ -93,7 +106,8 @@ struct ProgramPlanner::PathMap {
   }
 
   // Index i of the polyline edge (vertex i to i + 1) holding polyline length l.
-  std::size_t edge_at(double l) const {
+  // Moves the edge cursor forward.
+  std::size_t edge_at(double l) {
     const std::vector<double>& L = *poly_l;
     while (vertex + 2 < L.size() && l > L[vertex + 1]) ++vertex;
     return vertex;
@@ -191,10 +205,8 @@ void ProgramPlanner::plan_points(const std::vector<ListedPoint>& points) {
                 SourceLocation{settings_.file_name, 0, 0, ""});
 }
 
-namespace {
-
 // One rest-to-rest path of a run and where it lies on the run's polyline.
-struct PlannedPath {
+struct ProgramPlanner::PlannedPath {
   Path path;
   std::size_t offset = 0;  // run vertex of the piece's first point: CornerReport::vertex + offset
   std::size_t first = 0;   // run vertex where the path starts
@@ -202,12 +214,20 @@ struct PlannedPath {
   SpeedChoice choice;      // speed choice of the feasibility scan
 };
 
+// A run's polyline: its points, the polyline length and E at each [mm].
+struct ProgramPlanner::RunPolyline {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> length;
+  std::vector<double> e;
+};
+
 // Builds the paths of a run's polyline split at the run vertices `stops` (sorted, inner), each
 // piece from rest to rest; returns the diagnostics summed over the pieces. Per-vertex blend
 // overrides keep naming run vertices. Throws as build_paths().
-PathDiagnostics build_pieces(const std::vector<Eigen::Vector3d>& points,
-                             const std::vector<std::size_t>& stops, const PathSettings& settings,
-                             std::vector<PlannedPath>& out) {
+PathDiagnostics ProgramPlanner::build_pieces(const std::vector<Eigen::Vector3d>& points,
+                                             const std::vector<std::size_t>& stops,
+                                             const PathSettings& settings,
+                                             std::vector<PlannedPath>& out) {
   out.clear();
   PathDiagnostics total;
   const std::vector<std::vector<Eigen::Vector3d>> pieces = split_at_vertices(points, stops);
@@ -248,39 +268,21 @@ PathDiagnostics build_pieces(const std::vector<Eigen::Vector3d>& points,
   return total;
 }
 
-}  // namespace
-
 MachineLimits ProgramPlanner::scan_limits() const {
   return machine_.limits;
 }
 
 void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
-  const std::size_t n = run.vertices.size();
-  std::vector<Eigen::Vector3d> points(n);
-  std::vector<double> poly_l(n, 0.0), poly_e(n, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const RunVertex& v = run.vertices[i];
-    const WorkspaceCheck check = machine_.kind == Kinematics::delta
-                                     ? workspace_of(machine_.delta, v.position)
-                                     : workspace_of(machine_.cartesian, v.position);
-    if (check.status != KinematicsStatus::ok) {
-      const char* joint = machine_.kind == Kinematics::delta ? LinearDelta::joint_name(check.joint)
-                                                             : Cartesian::joint_name(check.joint);
-      throw Error(ErrorKind::workspace,
-                  "point " + point_text(v.position) +
-                      " is outside the workspace: " + to_string(check.status) + " at " + joint +
-                      " (" + describe(check.status) + ")",
-                  SourceLocation{settings_.file_name, v.line, 0, ""});
-    }
-    points[i] = v.position;
-    poly_e[i] = v.e;
-    if (i > 0) poly_l[i] = poly_l[i - 1] + (points[i] - points[i - 1]).norm();
-  }
+  machine_.visit([&](const auto& kinematics) { plan_run(kinematics, run, inserted); });
+}
 
+template <typename K>
+void ProgramPlanner::plan_run(const K& kinematics, const Run& run, bool inserted) {
+  const RunPolyline line = run_polyline(kinematics, run);
   std::vector<PlannedPath> paths;
   PathDiagnostics diagnostics;
   try {
-    diagnostics = build_pieces(points, {}, settings_.path, paths);
+    diagnostics = build_pieces(line.points, {}, settings_.path, paths);
   } catch (const Error& error) {
     if (error.kind() != ErrorKind::input) throw;
     ++totals_.skipped_runs;
@@ -288,8 +290,8 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
                                         " run that cannot be built: " + error.message());
     return;
   }
-
   const bool profiled = settings_.speed_policy == SpeedPolicy::profile;
+  const std::size_t n = run.vertices.size();
   // One speed per run: the lowest feed the run asks for, so that no move runs faster than asked.
   double speed = std::numeric_limits<double>::infinity(), highest = 0;
   for (std::size_t v = 1; v < n; ++v) {
@@ -300,30 +302,71 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
   motion.speed = speed;
   motion.acceleration = requested_acceleration(run, n - 1);
 
-  // Corners too slow for any useful constant speed become exact stops: the polyline is split
-  // there and the speed is chosen again on the pieces, which no longer hold those corners.
-  // Splitting leaves the other blends as they were, so this normally takes one rebuild; each
-  // round adds at least one inner vertex, so it ends.
-  std::vector<std::size_t> floor_stops;  // run vertices made exact stops, ascending
-  std::vector<CornerSpeed> slow;         // their own speeds (CornerSpeed::vertex: run vertex)
-  if (settings_.feasibility_scan && !profiled) {
-    for (;;) {
-      std::vector<std::size_t> found;
-      for (PlannedPath& p : paths) {
-        if (machine_.kind == Kinematics::delta)
-          p.choice = scan_path(machine_.delta, p.path, p.offset, motion, run, slow);
-        else
-          p.choice = scan_path(machine_.cartesian, p.path, p.offset, motion, run, slow);
-        for (std::size_t v : p.choice.stop_vertices) found.push_back(p.offset + v);
-      }
-      if (found.empty()) break;
-      floor_stops.insert(floor_stops.end(), found.begin(), found.end());
-      std::sort(floor_stops.begin(), floor_stops.end());
-      floor_stops.erase(std::unique(floor_stops.begin(), floor_stops.end()), floor_stops.end());
-      diagnostics = build_pieces(points, floor_stops, settings_.path, paths);
-    }
-  }
+  std::vector<CornerSpeed> slow;  // own speeds of the corners made exact stops
+  std::vector<std::size_t> floor_stops;
+  if (settings_.feasibility_scan && !profiled)
+    floor_stops = stop_at_slow_corners(kinematics, line, motion, run, paths, diagnostics, slow);
 
+  RunStats stats = start_stats(run, inserted, line, paths.size(), diagnostics, floor_stops.size());
+  stats.speed = profiled ? highest : speed;
+  warn_slow_corners(run, slow);
+
+  double s_offset = 0;
+  for (const PlannedPath& p : paths) {
+    plan_and_step_path(kinematics, p, line, motion, run, s_offset, stats);
+    s_offset += p.path.length();
+  }
+  finish_run(run, diagnostics, s_offset, stats);
+}
+
+template <typename K>
+ProgramPlanner::RunPolyline ProgramPlanner::run_polyline(const K& kinematics,
+                                                         const Run& run) const {
+  const std::size_t n = run.vertices.size();
+  RunPolyline line;
+  line.points.resize(n);
+  line.length.assign(n, 0.0);
+  line.e.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const RunVertex& v = run.vertices[i];
+    const WorkspaceCheck check = kinematics.workspace(v.position);
+    if (check.status != KinematicsStatus::ok)
+      throw Error(ErrorKind::workspace, outside_text<K>("point", v.position, check),
+                  SourceLocation{settings_.file_name, v.line, 0, ""});
+    line.points[i] = v.position;
+    line.e[i] = v.e;
+    if (i > 0) line.length[i] = line.length[i - 1] + (line.points[i] - line.points[i - 1]).norm();
+  }
+  return line;
+}
+
+// Corners too slow for any useful constant speed become exact stops: the polyline is split
+// there and the speed is chosen again on the pieces, which no longer hold those corners.
+// Splitting leaves the other blends as they were, so this normally takes one rebuild; each
+// round adds at least one inner vertex, so it ends.
+template <typename K>
+std::vector<std::size_t> ProgramPlanner::stop_at_slow_corners(
+    const K& kinematics, const RunPolyline& line, const MotionSettings& motion, const Run& run,
+    std::vector<PlannedPath>& paths, PathDiagnostics& diagnostics, std::vector<CornerSpeed>& slow) {
+  std::vector<std::size_t> floor_stops;  // run vertices made exact stops, ascending
+  for (;;) {
+    std::vector<std::size_t> found;
+    for (PlannedPath& p : paths) {
+      p.choice = scan_path(kinematics, p.path, p.offset, motion, run, slow);
+      for (std::size_t v : p.choice.stop_vertices) found.push_back(p.offset + v);
+    }
+    if (found.empty()) return floor_stops;
+    floor_stops.insert(floor_stops.end(), found.begin(), found.end());
+    std::sort(floor_stops.begin(), floor_stops.end());
+    floor_stops.erase(std::unique(floor_stops.begin(), floor_stops.end()), floor_stops.end());
+    diagnostics = build_pieces(line.points, floor_stops, settings_.path, paths);
+  }
+}
+
+RunStats ProgramPlanner::start_stats(const Run& run, bool inserted, const RunPolyline& line,
+                                     std::size_t paths, const PathDiagnostics& diagnostics,
+                                     std::size_t floor_stops) {
+  const std::size_t n = run.vertices.size();
   RunStats stats;
   stats.index = next_run_++;
   stats.kind = run.kind;
@@ -331,16 +374,18 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
   stats.first_line = n > 1 ? run.vertices[1].line : run.vertices.front().line;
   stats.last_line = run.vertices.back().line;
   stats.vertices = n;
-  stats.paths = paths.size();
-  stats.polyline_length = poly_l.back();
-  stats.speed = profiled ? highest : speed;
+  stats.paths = paths;
+  stats.polyline_length = line.length.back();
   stats.max_deviation = diagnostics.max_deviation;
   stats.blended = diagnostics.blended;
   stats.capped = diagnostics.capped;
-  stats.stops = diagnostics.stops + floor_stops.size();
-  stats.slow_corners = floor_stops.size();
+  stats.stops = diagnostics.stops + floor_stops;
+  stats.slow_corners = floor_stops;
   stats.start_time = static_cast<double>(next_tick_) * settings_.motion.servo_period;
+  return stats;
+}
 
+void ProgramPlanner::warn_slow_corners(const Run& run, std::vector<CornerSpeed>& slow) {
   std::sort(slow.begin(), slow.end(),
             [](const CornerSpeed& a, const CornerSpeed& b) { return a.vertex < b.vertex; });
   for (const CornerSpeed& c : slow) {
@@ -353,58 +398,64 @@ void ProgramPlanner::plan_motion(const Run& run, bool inserted) {
                   settings_.min_corner_speed);
     warn(v.line, text);
   }
+}
 
-  double s_offset = 0;
-  for (const PlannedPath& p : paths) {
-    const Path& path = p.path;
-    PathMap map;
-    map.poly_l = &poly_l;
-    map.poly_e = &poly_e;
-    const double start_l = poly_l[p.first];
-    const double end_l = std::max(poly_l[p.last], start_l);
-    map.knot_s.push_back(0);
-    map.knot_l.push_back(start_l);
-    for (const Segment<double>& seg : path.segments()) {
-      if (seg.corner < 0) continue;
-      const CornerReport& c = path.corners()[static_cast<std::size_t>(seg.corner)];
-      const double l = poly_l[p.offset + c.vertex];
-      map.knot_s.push_back(seg.start);
-      map.knot_l.push_back(std::max(l - c.delta, map.knot_l.back()));
-      map.knot_s.push_back(seg.start + seg.length);
-      map.knot_l.push_back(std::max(l + c.delta, map.knot_l.back()));
-    }
-    map.knot_s.push_back(path.length());
-    map.knot_l.push_back(std::max(end_l, map.knot_l.back()));
-    // The edge cursor starts on the edge ending at the path's first vertex, so that a path
-    // starting at a stop takes that vertex's E, as one built from the start would.
-    const std::size_t first_edge = p.first > 0 ? p.first - 1 : 0;
-    map.vertex = first_edge;
-    MotionSettings path_motion = motion;
-    RunSpeedPlan plan;
-    if (profiled) {
-      plan = machine_.kind == Kinematics::delta
-                 ? plan_profile_path(machine_.delta, path, p.offset, map, run, stats)
-                 : plan_profile_path(machine_.cartesian, path, p.offset, map, run, stats);
-      path_motion.speed = std::numeric_limits<double>::infinity();
-      for (const SpeedStretch& st : plan.stretches)
-        path_motion.speed = std::min(path_motion.speed, st.cap);
-    } else if (settings_.feasibility_scan) {
-      const double chosen = apply_choice(p.choice, map, run, stats);
-      if (chosen > 0) path_motion.speed = chosen;
-      if (p.choice.acceleration > 0) path_motion.acceleration = p.choice.acceleration;
-    }
-    map.vertex = first_edge;
-    map.knot = 0;
-    const RunSpeedPlan* planned = profiled ? &plan : nullptr;
-    if (machine_.kind == Kinematics::delta)
-      step_path(machine_.delta, path, path_motion, planned, map, run, s_offset, stats);
-    else
-      step_path(machine_.cartesian, path, path_motion, planned, map, run, s_offset, stats);
-    stats.speed_used =
-        stats.speed_used > 0 ? std::min(stats.speed_used, path_motion.speed) : path_motion.speed;
-    s_offset += path.length();
+// The map from a path's arc length to the run's polyline: the polyline length at each blend's
+// ends is the vertex's less or plus the blend's delta, linear in between.
+ProgramPlanner::PathMap ProgramPlanner::path_map(const PlannedPath& p, const RunPolyline& line) {
+  const Path& path = p.path;
+  PathMap map;
+  map.poly_l = &line.length;
+  map.poly_e = &line.e;
+  const double start_l = line.length[p.first];
+  const double end_l = std::max(line.length[p.last], start_l);
+  map.knot_s.push_back(0);
+  map.knot_l.push_back(start_l);
+  for (const Segment<double>& seg : path.segments()) {
+    if (seg.corner < 0) continue;
+    const CornerReport& c = path.corners()[static_cast<std::size_t>(seg.corner)];
+    const double l = line.length[p.offset + c.vertex];
+    map.knot_s.push_back(seg.start);
+    map.knot_l.push_back(std::max(l - c.delta, map.knot_l.back()));
+    map.knot_s.push_back(seg.start + seg.length);
+    map.knot_l.push_back(std::max(l + c.delta, map.knot_l.back()));
   }
-  stats.length = s_offset;
+  map.knot_s.push_back(path.length());
+  map.knot_l.push_back(std::max(end_l, map.knot_l.back()));
+  // The edge cursor starts on the edge ending at the path's first vertex, so that a path
+  // starting at a stop takes that vertex's E, as one built from the start would.
+  map.first_edge = p.first > 0 ? p.first - 1 : 0;
+  map.rewind();
+  return map;
+}
+
+template <typename K>
+void ProgramPlanner::plan_and_step_path(const K& kinematics, const PlannedPath& p,
+                                        const RunPolyline& line, const MotionSettings& motion,
+                                        const Run& run, double s_offset, RunStats& stats) {
+  const bool profiled = settings_.speed_policy == SpeedPolicy::profile;
+  PathMap map = path_map(p, line);
+  MotionSettings path_motion = motion;
+  RunSpeedPlan plan;
+  if (profiled) {
+    plan = plan_profile_path(kinematics, p.path, p.offset, map, run, stats);
+    path_motion.speed = std::numeric_limits<double>::infinity();
+    for (const SpeedStretch& st : plan.stretches)
+      path_motion.speed = std::min(path_motion.speed, st.cap);
+  } else if (settings_.feasibility_scan) {
+    const double chosen = apply_choice<K>(p.choice, map, run, stats);
+    if (chosen > 0) path_motion.speed = chosen;
+    if (p.choice.acceleration > 0) path_motion.acceleration = p.choice.acceleration;
+  }
+  map.rewind();
+  step_path(kinematics, p.path, path_motion, profiled ? &plan : nullptr, map, run, s_offset, stats);
+  stats.speed_used =
+      stats.speed_used > 0 ? std::min(stats.speed_used, path_motion.speed) : path_motion.speed;
+}
+
+void ProgramPlanner::finish_run(const Run& run, const PathDiagnostics& diagnostics, double length,
+                                RunStats& stats) {
+  stats.length = length;
   stats.duration = totals_.duration - stats.start_time;
   totals_.length += stats.length;
   totals_.dips += stats.dips.size();
@@ -464,8 +515,8 @@ struct PathStretches {
 
 template <typename K>
 RunSpeedPlan ProgramPlanner::plan_profile_path(const K& kinematics, const Path& path,
-                                               std::size_t offset, const PathMap& map,
-                                               const Run& run, RunStats& stats) {
+                                               std::size_t offset, PathMap& map, const Run& run,
+                                               RunStats& stats) {
   PathStretches out;
   const auto push = [&](double begin, double length, double feed, double acceleration,
                         std::size_t vertex) {
@@ -605,7 +656,8 @@ SpeedChoice ProgramPlanner::scan_path(const K& kinematics, const Path& path, std
   }
 }
 
-double ProgramPlanner::apply_choice(const SpeedChoice& choice, const PathMap& map, const Run& run,
+template <typename K>
+double ProgramPlanner::apply_choice(const SpeedChoice& choice, PathMap& map, const Run& run,
                                     RunStats& stats) {
   const MaxSpeedResult& m = choice.max;
   const std::size_t edge = map.edge_at(map.polyline_at(m.where.s));
@@ -621,9 +673,7 @@ double ProgramPlanner::apply_choice(const SpeedChoice& choice, const PathMap& ma
   stats.lowered = stats.lowered || choice.lowered;
   if (!choice.feasible) {
     stats.feasible = false;
-    const char* joint = m.joint < 0                          ? "tool"
-                        : machine_.kind == Kinematics::delta ? LinearDelta::joint_name(m.joint)
-                                                             : Cartesian::joint_name(m.joint);
+    const char* joint = m.joint < 0 ? "tool" : K::joint_name(m.joint);
     char text[400];
     if (m.speed > 0 && choice.speed <= m.speed)
       std::snprintf(text, sizeof text,
@@ -654,7 +704,7 @@ double ProgramPlanner::apply_choice(const SpeedChoice& choice, const PathMap& ma
 
 template <typename K>
 void ProgramPlanner::step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
-                               const RunSpeedPlan* plan, const PathMap& map, const Run& run,
+                               const RunSpeedPlan* plan, PathMap& map, const Run& run,
                                double s_offset, RunStats& stats) {
   if (plan)
     require_steppable(path, plan->profile.view());
@@ -684,7 +734,7 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
   };
   const double vmax = tick_speed_limit(machine_) * (1 + 1e-9);
   const double amax = tick_acceleration_limit(machine_) * (1 + 1e-9);
-  const bool delta = machine_.kind == Kinematics::delta;
+  constexpr bool delta = std::is_same_v<K, LinearDelta>;
   TickOutput out;
   const Setpoint& sp = out.tool;
   const JointState& js = out.joints;
@@ -700,11 +750,9 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
     const double l = map.polyline_at(sp.s);
     const std::size_t edge = map.edge_at(l);
     if (tick == TickStatus::outside_workspace) {
-      const KinematicsStatus status = out.workspace.status;
       const std::size_t line = run.vertices[std::min(edge + 1, run.vertices.size() - 1)].line;
       throw Error(ErrorKind::workspace,
-                  "the smoothed path leaves the workspace at " + point_text(sp.position) + ": " +
-                      to_string(status) + " (" + describe(status) + ")",
+                  outside_text<K>("the smoothed path at", sp.position, out.workspace),
                   SourceLocation{settings_.file_name, line, 0, ""});
     }
     if (is_error(tick)) throw Error(ErrorKind::input, describe(tick));
@@ -794,17 +842,16 @@ void ProgramPlanner::plan_extruder(const Run& run) {
     return;
   }
   JointState js;
-  const KinematicsStatus status =
-      machine_.kind == Kinematics::delta
-          ? machine_.delta.joint_state(first.position, Eigen::Vector3d::Zero(),
-                                       Eigen::Vector3d::Zero(), js)
-          : machine_.cartesian.joint_state(first.position, Eigen::Vector3d::Zero(),
-                                           Eigen::Vector3d::Zero(), js);
-  if (status != KinematicsStatus::ok)
-    throw Error(ErrorKind::workspace,
-                "point " + point_text(first.position) + " is outside the workspace: " +
-                    to_string(status) + " (" + describe(status) + ")",
+  machine_.visit([&](const auto& kinematics) {
+    using K = std::decay_t<decltype(kinematics)>;
+    const KinematicsStatus status = kinematics.joint_state(first.position, Eigen::Vector3d::Zero(),
+                                                           Eigen::Vector3d::Zero(), js);
+    if (status == KinematicsStatus::ok) return;
+    WorkspaceCheck check = kinematics.workspace(first.position);
+    if (check.status == KinematicsStatus::ok) check.status = status;
+    throw Error(ErrorKind::workspace, outside_text<K>("point", first.position, check),
                 SourceLocation{settings_.file_name, last.line, 0, ""});
+  });
   MotionSettings motion = settings_.motion;
   motion.speed =
       last.feed > 0 ? std::min(last.feed, settings_.travel_speed) : settings_.travel_speed;

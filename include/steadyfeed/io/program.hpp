@@ -74,6 +74,14 @@ struct Machine {
   // infinite, as Klipper enforces no tool limit there), a Cartesian machine's tool limits (its
   // joint fields infinite).
   MachineLimits limits = enforced_limits(Kinematics::delta, default_machine_limits());
+
+  // Calls f with the kinematics in use, LinearDelta or Cartesian: the one place the kind is
+  // read, so that the planning code is one template for both.
+  template <typename F>
+  decltype(auto) visit(F&& f) const {
+    if (kind == Kinematics::delta) return f(delta);
+    return f(cartesian);
+  }
 };
 
 // The speed limit of the per-tick check [mm/s]: each carriage's |qd| on a delta, the tool's |v|
@@ -207,8 +215,43 @@ class ProgramPlanner final : public RunSink {
 
  private:
   struct PathMap;
+  struct PlannedPath;
+  struct RunPolyline;
   void warn(std::size_t line, std::string message);
+  // Builds the paths of a run's polyline split at the run vertices `stops` (sorted, inner), each
+  // piece from rest to rest; returns the diagnostics summed over the pieces. Throws as
+  // build_paths().
+  static PathDiagnostics build_pieces(const std::vector<Eigen::Vector3d>& points,
+                                      const std::vector<std::size_t>& stops,
+                                      const PathSettings& settings, std::vector<PlannedPath>& out);
+  // Plans and streams one run on the machine's kinematics (one dispatch, Machine::visit).
   void plan_motion(const Run& run, bool inserted);
+  template <typename K>
+  void plan_run(const K& kinematics, const Run& run, bool inserted);
+  // The run's points with their polyline length and E; throws Error(workspace) naming the
+  // first point outside the workspace.
+  template <typename K>
+  RunPolyline run_polyline(const K& kinematics, const Run& run) const;
+  // fixed and max_feasible: splits the run at corners slower than planner.min_corner_speed
+  // until none is left; returns those run vertices, ascending, their speeds in `slow`.
+  template <typename K>
+  std::vector<std::size_t> stop_at_slow_corners(const K& kinematics, const RunPolyline& line,
+                                                const MotionSettings& motion, const Run& run,
+                                                std::vector<PlannedPath>& paths,
+                                                PathDiagnostics& diagnostics,
+                                                std::vector<CornerSpeed>& slow);
+  RunStats start_stats(const Run& run, bool inserted, const RunPolyline& line, std::size_t paths,
+                       const PathDiagnostics& diagnostics, std::size_t floor_stops);
+  void warn_slow_corners(const Run& run, std::vector<CornerSpeed>& slow);
+  static PathMap path_map(const PlannedPath& p, const RunPolyline& line);
+  // Chooses the speed of one path (profile or one speed) and steps it.
+  template <typename K>
+  void plan_and_step_path(const K& kinematics, const PlannedPath& p, const RunPolyline& line,
+                          const MotionSettings& motion, const Run& run, double s_offset,
+                          RunStats& stats);
+  // Totals, warnings and the sink's on_run() once every path of a run is stepped.
+  void finish_run(const Run& run, const PathDiagnostics& diagnostics, double length,
+                  RunStats& stats);
   void plan_extruder(const Run& run);
   MachineLimits scan_limits() const;
   // choose_speed() for one path; appends the own speeds of its slow corners to `slow` (vertex
@@ -225,8 +268,8 @@ class ProgramPlanner final : public RunSink {
                           const ScanSettings& sampling, double requested,
                           SpeedChoice& choice) const;
   // Records a path's speed choice in the stats, reports an infeasible speed; returns the speed.
-  double apply_choice(const SpeedChoice& choice, const PathMap& map, const Run& run,
-                      RunStats& stats);
+  template <typename K>
+  double apply_choice(const SpeedChoice& choice, PathMap& map, const Run& run, RunStats& stats);
   // The requested feed of the move ending at run vertex v [mm/s].
   double requested_feed(const Run& run, std::size_t v) const;
   // The tangential acceleration of the move ending at run vertex v [mm/s^2].
@@ -234,11 +277,11 @@ class ProgramPlanner final : public RunSink {
   // The profile policy's plan of one path; adds its dips to `stats`.
   template <typename K>
   RunSpeedPlan plan_profile_path(const K& kinematics, const Path& path, std::size_t offset,
-                                 const PathMap& map, const Run& run, RunStats& stats);
+                                 PathMap& map, const Run& run, RunStats& stats);
   // Steps a path along the trapezoid of `motion` or, when `plan` is given, its profile.
   template <typename K>
   void step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
-                 const RunSpeedPlan* plan, const PathMap& map, const Run& run, double s_offset,
+                 const RunSpeedPlan* plan, PathMap& map, const Run& run, double s_offset,
                  RunStats& stats);
   void emit(TickRecord& record);
 
