@@ -108,13 +108,13 @@ Vector3d random_reachable(const LinearDelta& delta, std::mt19937& rng) {
   }
 }
 
-TEST(LinearDeltaGeometryTest, DefaultsAreValid) {
+TEST(LinearDeltaGeometry, DefaultsAreValid) {
   EXPECT_NO_THROW(steadyfeed::validate(LinearDeltaGeometry{}));
   for (const auto& g : geometries()) EXPECT_NO_THROW(steadyfeed::validate(g));
 }
 
 // Each kind of nonsense is rejected with a config error that names the value.
-TEST(LinearDeltaGeometryTest, NonsenseIsRejectedWithConfigError) {
+TEST(LinearDeltaGeometry, NonsenseIsRejectedWithConfigError) {
   struct Bad {
     LinearDeltaGeometry g;
     const char* mentions;
@@ -170,7 +170,7 @@ TEST(LinearDeltaGeometryTest, NonsenseIsRejectedWithConfigError) {
   }
 }
 
-TEST(LinearDeltaTest, TowerPositionsFollowMarlinNumbering) {
+TEST(LinearDelta, TowerPositionsFollowMarlinNumbering) {
   const LinearDelta delta;
   // Tower A at 210 degrees is front left, B at 330 front right, C at 90 at the back.
   EXPECT_NEAR(delta.tower_position(0).x(), -105.0 * std::sqrt(3.0) / 2, 1e-12);
@@ -183,7 +183,7 @@ TEST(LinearDeltaTest, TowerPositionsFollowMarlinNumbering) {
 }
 
 // A golden case by hand: at the centre every carriage is sqrt(L^2 - R^2) above the effector.
-TEST(LinearDeltaTest, InverseAtCentreIsPythagoras) {
+TEST(LinearDelta, InverseAtCentreIsPythagoras) {
   const LinearDelta delta;
   Vector3d q;
   ASSERT_EQ(delta.inverse(Vector3d(0, 0, 10), q), KinematicsStatus::ok);
@@ -191,7 +191,7 @@ TEST(LinearDeltaTest, InverseAtCentreIsPythagoras) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(q(i), 10.0 + h, 1e-12);
 }
 
-TEST(LinearDeltaTest, InverseMatchesLongDoubleReference) {
+TEST(LinearDelta, InverseMatchesLongDoubleReference) {
   for (const auto& g : geometries()) {
     const LinearDelta delta(g);
     std::mt19937 rng(7);
@@ -214,7 +214,7 @@ TEST(LinearDeltaTest, InverseMatchesLongDoubleReference) {
   }
 }
 
-TEST(LinearDeltaTest, InverseThenForwardRoundTrip) {
+TEST(LinearDelta, InverseThenForwardRoundTrip) {
   for (const auto& g : geometries()) {
     const LinearDelta delta(g);
     std::mt19937 rng(11);
@@ -230,7 +230,7 @@ TEST(LinearDeltaTest, InverseThenForwardRoundTrip) {
   }
 }
 
-TEST(LinearDeltaTest, ForwardThenInverseRoundTrip) {
+TEST(LinearDelta, ForwardThenInverseRoundTrip) {
   for (const auto& g : geometries()) {
     const LinearDelta delta(g);
     Vector3d centre_q;
@@ -290,7 +290,7 @@ SineTrajectory random_trajectory(std::mt19937& rng) {
   return s;
 }
 
-TEST(LinearDeltaTest, DerivativesMatchFiniteDifferencesAlongSines) {
+TEST(LinearDelta, DerivativesMatchFiniteDifferencesAlongSines) {
   for (const auto& g : geometries()) {
     const LinearDelta delta(g);
     std::mt19937 rng(17);
@@ -326,7 +326,7 @@ TEST(LinearDeltaTest, DerivativesMatchFiniteDifferencesAlongSines) {
 
 // Acceleration against the second difference of positions too, so that an error shared by the
 // velocity formula and the acceleration formula cannot hide.
-TEST(LinearDeltaTest, AccelerationMatchesSecondDifferenceOfPositions) {
+TEST(LinearDelta, AccelerationMatchesSecondDifferenceOfPositions) {
   const LinearDelta delta(calibrated_small());
   std::mt19937 rng(19);
   for (int traj = 0; traj < 20; ++traj) {
@@ -346,7 +346,7 @@ TEST(LinearDeltaTest, AccelerationMatchesSecondDifferenceOfPositions) {
 
 // A circle of radius r in a tilted plane, parametrised by arc length s: t = p'(s), k = p''(s)
 // with |k| = 1/r. J t and G must be the first and second arc-length derivatives of q.
-TEST(LinearDeltaTest, TangentTermsMatchFiniteDifferencesOnCircle) {
+TEST(LinearDelta, TangentTermsMatchFiniteDifferencesOnCircle) {
   for (const auto& g : geometries()) {
     const LinearDelta delta(g);
     const double r = 40.0;
@@ -385,7 +385,7 @@ TEST(LinearDeltaTest, TangentTermsMatchFiniteDifferencesOnCircle) {
   }
 }
 
-TEST(LinearDeltaTest, EachWorkspaceLimitIsReportedWithItsTower) {
+TEST(LinearDelta, EachWorkspaceLimitIsReportedWithItsTower) {
   const LinearDelta delta;
   struct Case {
     Vector3d p;
@@ -422,7 +422,7 @@ TEST(LinearDeltaTest, EachWorkspaceLimitIsReportedWithItsTower) {
   EXPECT_EQ(delta.workspace(Vector3d(0, 0, 50)).joint, -1);
 }
 
-TEST(LinearDeltaTest, CheckWorkspaceThrowsNamingPointLimitAndTower) {
+TEST(LinearDelta, CheckWorkspaceThrowsNamingPointLimitAndTower) {
   const LinearDelta delta;
   try {
     steadyfeed::check_workspace(delta, Vector3d(0, -135, 50), 7);
@@ -446,7 +446,7 @@ TEST(LinearDeltaTest, CheckWorkspaceThrowsNamingPointLimitAndTower) {
 }
 
 // Anywhere at all, including absurd points, the per-tick values stay finite.
-TEST(LinearDeltaTest, NeverNonFiniteOutsideTheWorkspace) {
+TEST(LinearDelta, NeverNonFiniteOutsideTheWorkspace) {
   const LinearDelta delta(calibrated_large());
   std::mt19937 rng(23);
   std::uniform_real_distribution<double> coord(-3000.0, 3000.0);
@@ -470,7 +470,7 @@ TEST(LinearDeltaTest, NeverNonFiniteOutsideTheWorkspace) {
   EXPECT_TRUE(js.position.allFinite() && js.velocity.allFinite() && js.acceleration.allFinite());
 }
 
-TEST(LinearDeltaTest, ForwardWithoutSolutionReportsItAndStaysFinite) {
+TEST(LinearDelta, ForwardWithoutSolutionReportsItAndStaysFinite) {
   const LinearDelta delta;
   Vector3d p;
   // One carriage 600 mm above the others: no point is 250 mm from all three.
@@ -479,7 +479,7 @@ TEST(LinearDeltaTest, ForwardWithoutSolutionReportsItAndStaysFinite) {
   EXPECT_EQ(delta.forward(Vector3d(std::nan(""), 200, 200), p), KinematicsStatus::no_solution);
 }
 
-TEST(CartesianTest, IsTheIdentity) {
+TEST(Cartesian, IsTheIdentity) {
   const Cartesian gantry;
   std::mt19937 rng(29);
   std::uniform_real_distribution<double> c(-500.0, 500.0);
@@ -505,7 +505,7 @@ TEST(CartesianTest, IsTheIdentity) {
   }
 }
 
-TEST(CartesianTest, TravelLimitsAreReportedPerAxis) {
+TEST(Cartesian, TravelLimitsAreReportedPerAxis) {
   const Cartesian gantry = steadyfeed::make_cartesian(Vector3d(0, 0, 0), Vector3d(300, 200, 100));
   EXPECT_EQ(gantry.workspace(Vector3d(150, 100, 50)).status, KinematicsStatus::ok);
   const steadyfeed::WorkspaceCheck below = gantry.workspace(Vector3d(10, -1, 50));
@@ -537,13 +537,13 @@ double generic_joint_sum(const Kinematics& k, const Vector3d& p) {
   return js.position.sum() + js.velocity.sum() + js.acceleration.sum();
 }
 
-TEST(KinematicsInterfaceTest, GenericCodeServesBothMachines) {
+TEST(KinematicsInterface, GenericCodeServesBothMachines) {
   EXPECT_DOUBLE_EQ(generic_joint_sum(Cartesian(), Vector3d(1, 1, 1)), 3.0 + 6.0 + 15.0);
   EXPECT_TRUE(std::isfinite(generic_joint_sum(LinearDelta(), Vector3d(1, 1, 1))));
   EXPECT_STREQ(steadyfeed::to_string(KinematicsStatus::arm_too_flat), "arm_too_flat");
 }
 
-TEST(KinematicsAllocationTest, CounterSeesAllocations) {
+TEST(KinematicsAllocation, CounterSeesAllocations) {
   const long before = steadyfeed::test::allocation_count();
   // A direct call, not a new-expression: the compiler may not elide it at any optimisation level.
   void* volatile raw = ::operator new(16);
@@ -551,7 +551,7 @@ TEST(KinematicsAllocationTest, CounterSeesAllocations) {
   EXPECT_EQ(steadyfeed::test::allocation_count() - before, 1);
 }
 
-TEST(KinematicsAllocationTest, PerTickCallsAllocateNothing) {
+TEST(KinematicsAllocation, PerTickCallsAllocateNothing) {
   const LinearDelta delta(calibrated_small());
   const Cartesian gantry;
   JointState js;
