@@ -702,6 +702,72 @@ double ProgramPlanner::apply_choice(const SpeedChoice& choice, PathMap& map, con
   return choice.speed;
 }
 
+namespace {
+
+// The cruise speed of a tick pair: both in one cruise of the trapezoid, or in one piece of
+// constant speed of the planned profile; 0 otherwise [mm/s]. Its piece cursor moves forward.
+class CruiseWindow {
+ public:
+  CruiseWindow(const Stepper& stepper, bool planned)
+      : profile_(stepper.profile()), pieces_(stepper.planned_profile()), planned_(planned) {}
+
+  double speed(double t0, double t1) {
+    if (!planned_)
+      return profile_.reaches_cruise() && t0 >= profile_.cruise_begin() &&
+                     t1 <= profile_.cruise_end()
+                 ? profile_.peak_speed()
+                 : 0.0;
+    const std::size_t i = pieces_.find_piece(t0, piece_);
+    piece_ = i;
+    if (pieces_.find_piece(t1, i) != i || pieces_.piece(i).a0 != 0 || pieces_.piece(i).j != 0)
+      return 0.0;
+    return pieces_.piece(i).v0;
+  }
+
+ private:
+  const TrapezoidProfile<double>& profile_;
+  PiecewiseProfile<double> pieces_;
+  bool planned_;
+  std::size_t piece_ = 0;
+};
+
+// Ripple over cruise ticks: distance along the path between consecutive setpoints, the chord
+// within one line segment, the path's arc length otherwise. The arc length at a setpoint is
+// computed once and kept for the next tick: on slicer output most cruise ticks lie on blends,
+// where each costs a quadrature.
+class RippleMeter {
+ public:
+  // |ds / (v Ts) - 1| of the tick pair prev -> sp at cruise speed `cruise` [mm/s] (0: none).
+  double measure(const Path& path, const Setpoint& prev, const Setpoint& sp, double cruise,
+                 double period) {
+    bool have_arc = false;
+    double arc = 0;
+    double ripple = -1;
+    if (cruise > 0) {
+      double ds;
+      if (sp.segment == prev.segment && path.segment(sp.segment).kind == SegmentKind::line) {
+        ds = (sp.position - prev.position).norm();
+      } else {
+        if (!have_prev_arc_)
+          prev_arc_ = path.segment(prev.segment).start + path.arc_length(prev.segment, prev.u);
+        arc = path.segment(sp.segment).start + path.arc_length(sp.segment, sp.u);
+        have_arc = true;
+        ds = arc - prev_arc_;
+      }
+      ripple = std::fabs(ds / (cruise * period) - 1);
+    }
+    have_prev_arc_ = have_arc;
+    prev_arc_ = arc;
+    return ripple;
+  }
+
+ private:
+  bool have_prev_arc_ = false;
+  double prev_arc_ = 0;  // path arc length at the previous setpoint, when have_prev_arc_ [mm]
+};
+
+}  // namespace
+
 template <typename K>
 void ProgramPlanner::step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
                                const RunSpeedPlan* plan, PathMap& map, const Run& run,
@@ -714,91 +780,38 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
   Interpolator interpolator =
       plan ? Interpolator(path, plan->profile.view(), kinematics, settings_.stepper)
            : Interpolator(path, motion, kinematics, settings_.stepper);
-  const Stepper& stepper = interpolator.stepper();
-  const TrapezoidProfile<double>& profile = stepper.profile();
-  const PiecewiseProfile<double> pieces = stepper.planned_profile();
-  const bool cruise = profile.reaches_cruise();
-  std::size_t piece = 0, stretch = 0;
-  // The cruise speed of a tick pair: both in one cruise of the trapezoid, or in one piece of
-  // constant speed of the profile; 0 otherwise [mm/s].
-  const auto cruise_speed = [&](double t0, double t1) {
-    if (!plan)
-      return cruise && t0 >= profile.cruise_begin() && t1 <= profile.cruise_end()
-                 ? profile.peak_speed()
-                 : 0.0;
-    const std::size_t i = pieces.find_piece(t0, piece);
-    piece = i;
-    if (pieces.find_piece(t1, i) != i || pieces.piece(i).a0 != 0 || pieces.piece(i).j != 0)
-      return 0.0;
-    return pieces.piece(i).v0;
-  };
-  const double vmax = tick_speed_limit(machine_) * (1 + 1e-9);
-  const double amax = tick_acceleration_limit(machine_) * (1 + 1e-9);
-  constexpr bool delta = std::is_same_v<K, LinearDelta>;
+  CruiseWindow cruise(interpolator.stepper(), plan != nullptr);
+  RippleMeter ripple;
+  std::size_t stretch = 0;
   TickOutput out;
   const Setpoint& sp = out.tool;
-  const JointState& js = out.joints;
   Setpoint prev;
   TickRecord record;
   record.run = stats.index;
   record.kind = run.kind;
-  bool have_prev = false, have_prev_arc = false;
-  double prev_arc = 0;  // path arc length at prev, when have_prev_arc [mm]
+  bool have_prev = false;
   TickStatus tick = TickStatus::working;
   while (tick == TickStatus::working) {
     tick = interpolator.update(out);
     const double l = map.polyline_at(sp.s);
     const std::size_t edge = map.edge_at(l);
-    if (tick == TickStatus::outside_workspace) {
-      const std::size_t line = run.vertices[std::min(edge + 1, run.vertices.size() - 1)].line;
+    const std::size_t line = run.vertices[std::min(edge + 1, run.vertices.size() - 1)].line;
+    if (tick == TickStatus::outside_workspace)
       throw Error(ErrorKind::workspace,
                   outside_text<K>("the smoothed path at", sp.position, out.workspace),
                   SourceLocation{settings_.file_name, line, 0, ""});
-    }
     if (is_error(tick)) throw Error(ErrorKind::input, describe(tick));
     record.s = s_offset + sp.s;
     record.position = sp.position;
     record.speed = sp.speed;
-    record.joints = js.position;
-    record.joint_velocity = js.velocity;
-    record.joint_acceleration = js.acceleration;
+    record.joints = out.joints.position;
+    record.joint_velocity = out.joints.velocity;
+    record.joint_acceleration = out.joints.acceleration;
     record.e = map.e_at(l, edge);
     record.e_rate = map.e_slope(edge) * map.slope() * sp.speed;
+    check_tick_limits<K>(out, motion, run, line, stats);
 
-    const double t = static_cast<double>(next_tick_) * settings_.motion.servo_period;
-    const Eigen::Vector3d qd = js.velocity.cwiseAbs(), qdd = js.acceleration.cwiseAbs();
-    if (qd.maxCoeff() > stats.peak_joint_velocity.maxCoeff()) stats.peak_velocity_time = t;
-    if (qdd.maxCoeff() > stats.peak_joint_acceleration.maxCoeff()) stats.peak_acceleration_time = t;
-    stats.peak_joint_velocity = stats.peak_joint_velocity.cwiseMax(qd);
-    stats.peak_joint_acceleration = stats.peak_joint_acceleration.cwiseMax(qdd);
-    stats.peak_speed = std::max(stats.peak_speed, sp.speed);
-    const bool over = delta ? (qd.maxCoeff() > vmax || qdd.maxCoeff() > amax)
-                            : (sp.velocity.norm() > vmax || sp.acceleration.norm() > amax);
-    if (over) {
-      ++stats.limit_exceeded_ticks;
-      ++totals_.limit_exceeded_ticks;
-      if (settings_.strict && !settings_.feasibility_scan) {
-        const std::size_t line = run.vertices[std::min(edge + 1, run.vertices.size() - 1)].line;
-        char text[256];
-        std::snprintf(text, sizeof text,
-                      "at t = %.6g s, %s (%.6g, %.6g, %.6g): joint velocity |qd| = %.6g mm/s "
-                      "(limit %g), joint acceleration |qdd| = %.6g mm/s^2 (limit %g) at %g mm/s",
-                      t, to_string(run.kind), sp.position.x(), sp.position.y(), sp.position.z(),
-                      delta ? qd.maxCoeff() : sp.velocity.norm(), tick_speed_limit(machine_),
-                      delta ? qdd.maxCoeff() : sp.acceleration.norm(),
-                      tick_acceleration_limit(machine_), motion.speed);
-        throw Error(ErrorKind::infeasible, std::string("machine limit exceeded ") + text,
-                    SourceLocation{settings_.file_name, line, 0, ""});
-      }
-    }
-
-    // Ripple over cruise ticks: distance along the path between consecutive setpoints, the
-    // chord within one line segment, the path's arc length otherwise.
-    // The path arc length at a setpoint is computed once, kept for the next tick: on slicer
-    // output most cruise ticks lie on blends, where each costs a quadrature.
-    bool have_arc = false;
-    double arc = 0;
-    const double cruise_v = have_prev ? cruise_speed(prev.t, sp.t) : 0.0;
+    const double cruise_v = have_prev ? cruise.speed(prev.t, sp.t) : 0.0;
     if (have_prev) {
       double asked = motion.speed;
       if (plan) {
@@ -808,28 +821,51 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
       if (sp.speed >= asked * (1 - 1e-6)) stats.at_feed_length += sp.s - prev.s;
       record.requested_speed = asked;
     }
-    if (cruise_v > 0) {
-      const double step_length = cruise_v * settings_.motion.servo_period;
-      double ds;
-      if (sp.segment == prev.segment && path.segment(sp.segment).kind == SegmentKind::line) {
-        ds = (sp.position - prev.position).norm();
-      } else {
-        if (!have_prev_arc)
-          prev_arc = path.segment(prev.segment).start + path.arc_length(prev.segment, prev.u);
-        arc = path.segment(sp.segment).start + path.arc_length(sp.segment, sp.u);
-        have_arc = true;
-        ds = arc - prev_arc;
-      }
-      stats.ripple = std::max(stats.ripple, std::fabs(ds / step_length - 1));
+    const double r = ripple.measure(path, prev, sp, cruise_v, settings_.motion.servo_period);
+    if (r >= 0) {
+      stats.ripple = std::max(stats.ripple, r);
       ++stats.cruise_ticks;
     }
     emit(record);
     ++stats.ticks;
     prev = sp;
     have_prev = true;
-    have_prev_arc = have_arc;
-    prev_arc = arc;
   }
+}
+
+// Peaks into the run's stats, and the per-tick limit check: a tick over a limit is counted and,
+// with --strict and no feasibility scan, refused naming the G-code line.
+template <typename K>
+void ProgramPlanner::check_tick_limits(const TickOutput& out, const MotionSettings& motion,
+                                       const Run& run, std::size_t line, RunStats& stats) {
+  constexpr bool delta = std::is_same_v<K, LinearDelta>;
+  const Setpoint& sp = out.tool;
+  const double vmax = tick_speed_limit(machine_) * (1 + 1e-9);
+  const double amax = tick_acceleration_limit(machine_) * (1 + 1e-9);
+  const double t = static_cast<double>(next_tick_) * settings_.motion.servo_period;
+  const Eigen::Vector3d qd = out.joints.velocity.cwiseAbs(),
+                        qdd = out.joints.acceleration.cwiseAbs();
+  if (qd.maxCoeff() > stats.peak_joint_velocity.maxCoeff()) stats.peak_velocity_time = t;
+  if (qdd.maxCoeff() > stats.peak_joint_acceleration.maxCoeff()) stats.peak_acceleration_time = t;
+  stats.peak_joint_velocity = stats.peak_joint_velocity.cwiseMax(qd);
+  stats.peak_joint_acceleration = stats.peak_joint_acceleration.cwiseMax(qdd);
+  stats.peak_speed = std::max(stats.peak_speed, sp.speed);
+  const bool over = delta ? (qd.maxCoeff() > vmax || qdd.maxCoeff() > amax)
+                          : (sp.velocity.norm() > vmax || sp.acceleration.norm() > amax);
+  if (!over) return;
+  ++stats.limit_exceeded_ticks;
+  ++totals_.limit_exceeded_ticks;
+  if (!settings_.strict || settings_.feasibility_scan) return;
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "at t = %.6g s, %s (%.6g, %.6g, %.6g): joint velocity |qd| = %.6g mm/s "
+                "(limit %g), joint acceleration |qdd| = %.6g mm/s^2 (limit %g) at %g mm/s",
+                t, to_string(run.kind), sp.position.x(), sp.position.y(), sp.position.z(),
+                delta ? qd.maxCoeff() : sp.velocity.norm(), tick_speed_limit(machine_),
+                delta ? qdd.maxCoeff() : sp.acceleration.norm(), tick_acceleration_limit(machine_),
+                motion.speed);
+  throw Error(ErrorKind::infeasible, std::string("machine limit exceeded ") + text,
+              SourceLocation{settings_.file_name, line, 0, ""});
 }
 
 void ProgramPlanner::plan_extruder(const Run& run) {

@@ -45,6 +45,7 @@
 #include <vector>
 
 #include "steadyfeed/core/cartesian.hpp"
+#include "steadyfeed/core/interpolator.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
 #include "steadyfeed/core/stepper.hpp"
 #include "steadyfeed/io/config.hpp"
@@ -283,6 +284,10 @@ class ProgramPlanner final : public RunSink {
   void step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
                  const RunSpeedPlan* plan, PathMap& map, const Run& run, double s_offset,
                  RunStats& stats);
+  // Peaks and the per-tick limit check of one setpoint; `line` names it in a --strict error.
+  template <typename K>
+  void check_tick_limits(const TickOutput& out, const MotionSettings& motion, const Run& run,
+                         std::size_t line, RunStats& stats);
   void emit(TickRecord& record);
 
   ProgramSettings settings_;
