@@ -1,6 +1,8 @@
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <string_view>
 #include <utility>
 
@@ -678,34 +680,79 @@ class GcodeReader::Impl {
     if (de < 0.0) summary_.retracted -= de;
   }
 
-  // M220 S (feed override), M221 S (flow) and M204 P/R/T/S (accelerations), as Marlin 2.1
-  // reads them; a value that is not a positive number is ignored with a warning.
+  // M220 S (feed override), M221 S (flow) and M204 (accelerations, as ParseOptions::m204
+  // says); a value that is not a positive number is ignored with a warning.
   void apply_machine_setting(std::int32_t code10) {
+    if (code10 == 2200) setting('S', code10, feed_factor_, 0.01);
+    if (code10 == 2210) setting('S', code10, flow_, 0.01);
+    if (code10 == 2040 && options_.m204 == M204Dialect::klipper) apply_m204_klipper();
+    if (code10 == 2040 && options_.m204 == M204Dialect::marlin) apply_m204_marlin();
+  }
+
+  // True when `v` is a positive number; warns about the letter otherwise.
+  bool accept(char letter, std::int32_t code10, double v) {
+    if (std::isfinite(v) && v > 0.0) return true;
+    warn(std::string("ignored ") + letter + " of M" + std::to_string(code10 / 10) +
+         ": not a positive number");
+    return false;
+  }
+
+  // Sets `out` to the line's `letter` times `scale` when that is a positive number.
+  bool setting(char letter, std::int32_t code10, double& out, double scale) {
     const LexedLine& w = lexed_;
-    // True when `v` is a positive number; warns about the letter otherwise.
-    const auto accept = [&](char letter, double v) {
-      if (std::isfinite(v) && v > 0.0) return true;
-      warn(std::string("ignored ") + letter + " of M" + std::to_string(code10 / 10) +
-           ": not a positive number");
+    if (w.state[letter - 'A'] != WordState::value || !accept(letter, code10, w.get(letter)))
       return false;
-    };
-    const auto value = [&](char letter, double& out, double scale) {
-      if (w.state[letter - 'A'] != WordState::value || !accept(letter, w.get(letter))) return false;
-      out = w.get(letter) * scale;
-      return true;
-    };
-    if (code10 == 2200) value('S', feed_factor_, 0.01);
-    if (code10 == 2210) value('S', flow_, 0.01);
-    if (code10 == 2040) {
-      if (value('S', print_acceleration_, modal_.unit)) travel_acceleration_ = print_acceleration_;
-      value('P', print_acceleration_, modal_.unit);
-      // The lexer reads T as a command (tool change, to 0.1); after M204 it is the travel
-      // acceleration.
+    out = w.get(letter) * scale;
+    return true;
+  }
+
+  // Marlin 2.1: each letter sets its kind of move, S both extrusion and travel.
+  void apply_m204_marlin() {
+    const LexedLine& w = lexed_;
+    if (setting('S', 2040, print_acceleration_, modal_.unit))
+      travel_acceleration_ = print_acceleration_;
+    setting('P', 2040, print_acceleration_, modal_.unit);
+    // The lexer reads T as a command (tool change, to 0.1); after M204 it is the travel
+    // acceleration.
+    for (std::size_t k = 0; k < w.command_count; ++k)
+      if (w.commands[k].letter == 'T' && accept('T', 2040, w.commands[k].code10 / 10.0))
+        travel_acceleration_ = w.commands[k].code10 / 10.0 * modal_.unit;
+    setting('R', 2040, retract_acceleration_, modal_.unit);
+  }
+
+  // Klipper's cmd_M204: one acceleration for every move, from S, else from min(P, T) when the
+  // line has both. Klipper refuses anything else, a bad value among the letters it reads too,
+  // and keeps its acceleration; it never reads R. So a Marlin file's "M204 P800" changes
+  // nothing on a Klipper printer.
+  void apply_m204_klipper() {
+    const LexedLine& w = lexed_;
+    double accel = 0.0;
+    if (w.has('S')) {
+      if (!klipper_value('S', accel)) return;
+    } else {
+      const gcode::CommandWord* t = nullptr;  // the lexer reads T as a command
       for (std::size_t k = 0; k < w.command_count; ++k)
-        if (w.commands[k].letter == 'T' && accept('T', w.commands[k].code10 / 10.0))
-          travel_acceleration_ = w.commands[k].code10 / 10.0 * modal_.unit;
-      value('R', retract_acceleration_, modal_.unit);
+        if (w.commands[k].letter == 'T') t = &w.commands[k];
+      if (!w.has('P') || t == nullptr) {
+        warn("M204 needs S, or both P and T, in Klipper; ignored");
+        return;
+      }
+      double p = 0.0;
+      if (!klipper_value('P', p) || !accept('T', 2040, t->code10 / 10.0)) return;
+      accel = std::min(p, t->code10 / 10.0 * modal_.unit);
     }
+    print_acceleration_ = travel_acceleration_ = retract_acceleration_ = accel;
+  }
+
+  // The line's `letter` in mm/s^2 when it is a positive number; warns otherwise, also for a
+  // letter without a number (Klipper cannot parse it and refuses the command).
+  bool klipper_value(char letter, double& out) {
+    const LexedLine& w = lexed_;
+    const bool number = w.state[letter - 'A'] == WordState::value;
+    const double v = number ? w.get(letter) : std::numeric_limits<double>::quiet_NaN();
+    if (!accept(letter, 2040, v)) return false;
+    out = v * modal_.unit;
+    return true;
   }
 
   void emit_move(const Eigen::Vector3d& target, double target_e) {
@@ -802,9 +849,9 @@ class GcodeReader::Impl {
   double feed_factor_ = 1.0;           // M220 S / 100 [-]
   double flow_ = 1.0;                  // M221 S / 100 [-]
   double flow_excess_ = 0.0;           // E the flow added beyond the file's (vertex e - E) [mm]
-  double print_acceleration_ = 0.0;    // M204 P or S, 0 before any [mm/s^2]
-  double travel_acceleration_ = 0.0;   // M204 T or S [mm/s^2]
-  double retract_acceleration_ = 0.0;  // M204 R [mm/s^2]
+  double print_acceleration_ = 0.0;    // M204 P or S (Marlin), 0 before any [mm/s^2]
+  double travel_acceleration_ = 0.0;   // M204 T or S (Marlin) [mm/s^2]
+  double retract_acceleration_ = 0.0;  // M204 R (Marlin) [mm/s^2]; Klipper: all three alike
 
   bool run_open_ = false;
   Run current_;

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "steadyfeed/plan/error.hpp"
-#include "steadyfeed/io/gcode.hpp"
 #include "gcode_arc.hpp"
 #include "gcode_lexer.hpp"
+#include "steadyfeed/io/gcode.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed {
 namespace {
@@ -588,6 +588,60 @@ TEST(GcodeFeeds, M204TIsNoToolChangeAndBadValuesChangeNothing) {
   EXPECT_EQ(p.summary.events_by_code.at("M204"), 3u);
   EXPECT_EQ(p.summary.warnings.size(), 2u);        // S0 and T0
   EXPECT_EQ(moves_of(p)[0].acceleration, 1500.0);  // S0 left T's value alone
+}
+
+TEST(GcodeFeeds, M204LettersAloneInMarlinSetTheirKindOnly) {
+  const auto p = parse("M83\nM204 P800\nG1 F600 X1 E1\nG1 X2\nM204 T1200\nG1 X3\nG1 E-1\n");
+  ASSERT_EQ(p.runs.size(), 3u);
+  EXPECT_EQ(p.runs[0].vertices[1].acceleration, 800.0);   // P: extrusion
+  EXPECT_EQ(p.runs[1].vertices[1].acceleration, 0.0);     // travel untouched by P
+  EXPECT_EQ(p.runs[1].vertices[2].acceleration, 1200.0);  // T: travel
+  EXPECT_EQ(p.runs[2].vertices[1].acceleration, 0.0);     // no R yet
+  EXPECT_TRUE(p.summary.warnings.empty());
+  EXPECT_EQ(ParseOptions{}.m204, M204Dialect::marlin);  // the default
+}
+
+ParseOptions klipper_m204() {
+  ParseOptions options;
+  options.m204 = M204Dialect::klipper;
+  return options;
+}
+
+TEST(GcodeFeeds, M204InKlipperSetsEveryMoveFromSOrTheLowerOfPAndT) {
+  const auto p = parse(
+      "M83\nG1 F600 X1 E1\nM204 P500 T1500 R700\nG1 X2 E1\nG1 X3\nG1 E-1\n"
+      "M204 S800 P300 T300\nG1 X4\nG1 X5 E1\nM204 P200\nM204 T100\nM204 R50\nG1 X6\n"
+      "G1 E-1\n",
+      klipper_m204());
+  ASSERT_EQ(p.runs.size(), 7u);
+  EXPECT_EQ(p.runs[0].vertices[1].acceleration, 0.0);    // before any M204: the planner's
+  EXPECT_EQ(p.runs[0].vertices[2].acceleration, 500.0);  // min(500, 1500); R not read
+  EXPECT_EQ(p.runs[1].vertices[1].acceleration, 500.0);  // travel alike
+  EXPECT_EQ(p.runs[2].vertices[1].acceleration, 500.0);  // and retraction, not R's 700
+  EXPECT_EQ(p.runs[3].vertices[1].acceleration, 800.0);  // S wins over P and T
+  EXPECT_EQ(p.runs[4].vertices[1].acceleration, 800.0);
+  EXPECT_EQ(p.runs[5].vertices[1].acceleration, 800.0);  // P alone, T alone, R: refused
+  EXPECT_EQ(p.runs[6].vertices[1].acceleration, 800.0);
+  ASSERT_EQ(p.summary.warnings.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(p.summary.warnings[k].line, 10 + k);
+    EXPECT_EQ(p.summary.warnings[k].message, "M204 needs S, or both P and T, in Klipper; ignored");
+  }
+}
+
+TEST(GcodeFeeds, M204InKlipperRefusesABadValueAndTheWholeLine) {
+  const auto p = parse("M204 S800\nM204 S0 P500 T500\nM204 P0 T500\nM204 P500 T0\nG1 F600 X1\n",
+                       klipper_m204());
+  EXPECT_EQ(p.summary.events_by_code.at("M204"), 4u);
+  EXPECT_EQ(p.summary.events_by_code.count("T500"), 0u);  // not a tool change
+  ASSERT_EQ(p.summary.warnings.size(), 3u);
+  EXPECT_EQ(p.summary.warnings[0].message, "ignored S of M204: not a positive number");
+  EXPECT_EQ(p.summary.warnings[1].message, "ignored P of M204: not a positive number");
+  EXPECT_EQ(p.summary.warnings[2].message, "ignored T of M204: not a positive number");
+  EXPECT_EQ(moves_of(p)[0].acceleration, 800.0);  // S0 did not fall back to P and T
+  // Inches scale the acceleration: min(10, 20) in/s^2.
+  const auto inches = parse("G20\nM204 P20 T10\nG1 F600 X1\n", klipper_m204());
+  EXPECT_DOUBLE_EQ(moves_of(inches)[0].acceleration, 254.0);
 }
 
 TEST(GcodeFeeds, EWithoutMotionInsideAPerimeterIsDepositedThere) {

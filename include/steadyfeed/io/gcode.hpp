@@ -91,8 +91,9 @@ struct RunVertex {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // machine position [mm]
   double e = 0.0;     // machine extruder position, cumulative over the program [mm]
   double feed = 0.0;  // feed of the move ending here: modal F times M220 [mm/s]
-  // Tangential acceleration of the move ending here from M204 (P or S for extrusion, T or S
-  // for other moves), 0 when the file set none [mm/s^2].
+  // Tangential acceleration of the move ending here from M204 (ParseOptions::m204: Marlin's P
+  // or S for extrusion, T or S for travel, R for retraction; Klipper's S or min(P, T) for
+  // all), 0 when the file set none [mm/s^2].
   double acceleration = 0.0;
   std::size_t line = 0;     // 1-based source line of that move; 0 for the program start
   bool rapid = false;       // the move ending here was a G0
@@ -124,6 +125,16 @@ struct Warning {
   std::string message;   // what happened
 };
 
+// Which firmware's reading of M204 the file's accelerations follow: slicers write Marlin's
+// letters, and Klipper reads the same line differently.
+enum class M204Dialect {
+  // Marlin 2.1: P (or S) sets extrusion, T (or S) travel, R retraction; each letter alone too.
+  marlin,
+  // Klipper (toolhead.py cmd_M204): S, else min(P, T) when both are given, sets every move;
+  // P or T alone, or R, is refused with a warning and changes nothing.
+  klipper,
+};
+
 // Reader settings.
 struct ParseOptions {
   // Largest distance between an arc and its chords [mm].
@@ -143,6 +154,9 @@ struct ParseOptions {
   Eigen::Vector3d home_position = Eigen::Vector3d::Zero();
   // G28 homes all axes whatever it names (a delta's towers home together) [-].
   bool home_all_axes = false;
+  // Letters of M204, key gcode.m204: marlin or klipper (see M204Dialect). A Klipper
+  // printer.cfg import sets klipper [-].
+  M204Dialect m204 = M204Dialect::marlin;
 };
 
 // Counts and totals of one read.
