@@ -73,7 +73,7 @@ planner:
   # extrusion move; travels keep theirs.
   # speed: 40
   # Tangential acceleration of speed changes until the file sets one with M204 [mm/s^2], > 0.
-  # M204 values (P or S for extrusion, T or S for travel, R for retraction) replace it,
+  # M204 values (read as gcode.m204 says) replace it,
   # capped at machine.max_acceleration (Cartesian) or machine.max_joint_acceleration (delta).
   acceleration: 1000
   # Jerk limit of speed changes [mm/s^3], > 0. Left unset (as here), speeds change at constant
@@ -124,6 +124,12 @@ gcode:
   arc_tolerance: 0.002
   # Skip malformed lines with a warning instead of failing [-]: true or false.
   skip_malformed: false
+  # Whose letters M204 follows [-]: marlin (Marlin 2.1: P or S sets extrusion moves, T or S
+  # travels, R retractions) or klipper (Klipper: S, else min(P, T) when both are given, sets
+  # every move; P or T alone, and R, change nothing, with a warning). Slicers write Marlin's
+  # "M204 P800", which a Klipper printer refuses, running on at its max_accel. --machine with
+  # a Klipper printer.cfg sets klipper.
+  m204: marlin
 
 # Setpoint output.
 output:

@@ -452,6 +452,9 @@ const std::vector<Entry>& entries() {
         kPositive, "[mm]"));
     t.push_back(bool_entry(
         "gcode.skip_malformed", [](auto& c) -> auto& { return c.gcode.skip_malformed; }));
+    t.push_back(enum_entry<M204Dialect>(
+        "gcode.m204", [](auto& c) -> auto& { return c.gcode.m204; },
+        {{"marlin", M204Dialect::marlin}, {"klipper", M204Dialect::klipper}}));
     t.push_back(enum_entry<OutputFormat>("output.format",
                                          [](auto& c) -> auto& { return c.output.format; },
                                          {{"csv", OutputFormat::csv}, {"bin", OutputFormat::bin}}));

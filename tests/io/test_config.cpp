@@ -101,6 +101,7 @@ std::map<std::string, LibraryDefault> library_defaults() {
   EXPECT_EQ(program.speed_policy, SpeedPolicy::profile);
   EXPECT_EQ(path.blend.shape, BlendShape::parabola);
   EXPECT_EQ(output.format, OutputFormat::csv);
+  EXPECT_EQ(gcode.m204, M204Dialect::marlin);
   return {
       {"machine.kinematics", std::string("delta")},
       {"machine.delta_radius", geometry.delta_radius},
@@ -131,6 +132,7 @@ std::map<std::string, LibraryDefault> library_defaults() {
       {"planner.blend.weight", path.blend.weight},
       {"gcode.arc_tolerance", gcode.arc_chord_tolerance},
       {"gcode.skip_malformed", std::string(gcode.skip_malformed ? "true" : "false")},
+      {"gcode.m204", std::string("marlin")},
       {"output.format", std::string("csv")},
       {"output.direct_io", std::string(output.direct_io ? "true" : "false")},
   };
@@ -440,6 +442,8 @@ std::vector<OverrideCase> override_cases() {
       {"gcode.arc_tolerance", "0.01",
        [](const Config& c) { return c.gcode.arc_chord_tolerance == 0.01; }},
       {"gcode.skip_malformed", "true", [](const Config& c) { return c.gcode.skip_malformed; }},
+      {"gcode.m204", "klipper",
+       [](const Config& c) { return c.gcode.m204 == M204Dialect::klipper; }},
       {"output.format", "bin",
        [](const Config& c) { return c.output.format == OutputFormat::bin; }},
       {"output.direct_io", "false", [](const Config& c) { return !c.output.direct_io; }},

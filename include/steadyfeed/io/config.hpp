@@ -128,8 +128,8 @@ struct Config {
   MachineConfig machine;
   // Planner settings.
   ProgramSettings planner;
-  // G-code reader settings, keys gcode.arc_tolerance and gcode.skip_malformed; the homing
-  // fields are no keys: parse_options() derives them from the machine.
+  // G-code reader settings, keys gcode.arc_tolerance, gcode.skip_malformed and gcode.m204; the
+  // homing fields are no keys: parse_options() derives them from the machine.
   ParseOptions gcode;
   // Output settings.
   OutputConfig output;
