@@ -369,6 +369,9 @@ MachineImport read_klipper_config(const std::string& path) {
     read_delta(o, out);
   else
     read_cartesian(o, out);
+  // The printer runs the G-code with Klipper's M204, whatever firmware the slicer wrote for.
+  add(out, "gcode.m204", "klipper", SourceLocation{ini.main_file, 0, 0, ""},
+      ini.main_file + ": Klipper firmware, M204 as Klipper reads it");
   note_ignored_saved(ini, out);
   return out;
 }

@@ -193,7 +193,36 @@ TEST(MachineCli, ReportRecordsWhereEveryValueCameFrom) {
   EXPECT_EQ(sources.at("planner.servo_period"), "default");
   EXPECT_EQ(sources.at("planner.speed"), "demo:paper-circle");  // the demo's own setting
   EXPECT_EQ(sources.at("output.format"), "--format csv");
+  EXPECT_EQ(sources.at("gcode.m204"), kossel + ": Klipper firmware, M204 as Klipper reads it");
   EXPECT_EQ(j.at("machine_file"), kossel);
+}
+
+// A Klipper printer refuses a slicer's Marlin "M204 P800" and keeps its acceleration: the
+// import says so, the line is warned about, and --set gcode.m204=marlin plans the slower 800.
+TEST(MachineCli, KlipperMachineReadsM204AsKlipper) {
+  const std::string cfg = machines + "cartesian-slow-z.cfg";
+  const fs::path gcode = scratch() / "m204.gcode", report = scratch() / "m204.json";
+  write_file(gcode, "G28\nM83\nM204 P800\nG1 X10 Y10 F6000\nG1 X150 E5\n");
+  const Result printed = run("--machine '" + cfg + "' --print-config");
+  ASSERT_EQ(printed.code, 0) << printed.err;
+  EXPECT_NE(printed.out.find("m204: klipper  # from " + cfg + ": Klipper firmware"),
+            std::string::npos)
+      << printed.out;
+  const auto duration = [&](const std::string& set, const std::string& warned) {
+    const Result r = run("--machine '" + cfg + "' " + set + " '" + gcode.string() +
+                         "' -o /dev/null --report '" + report.string() + "'");
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(r.err.find(gcode.string() + ":3: warning: M204 needs S, or both P and T, in "
+                                          "Klipper; ignored") != std::string::npos,
+              !warned.empty())
+        << r.err;
+    return nlohmann::json::parse(read_file(report)).at("totals").at("duration_s").get<double>();
+  };
+  // The extrusion of 140 mm at 100 mm/s, rest to rest, takes L / v + v / a: at 800 mm/s^2
+  // (Marlin's P) 100 / 800 - 100 / 1000 = 0.025 s longer than at planner.acceleration's 1000
+  // (Klipper ignored the line); the travel runs at 1000 in both.
+  const double klipper = duration("", "warned"), marlin = duration("--set gcode.m204=marlin", "");
+  EXPECT_NEAR(marlin - klipper, 0.025, 0.002);
 }
 
 TEST(MachineCli, CorexyExitsWithAConfigError) {

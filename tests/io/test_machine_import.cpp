@@ -134,6 +134,18 @@ TEST(KlipperConfig, KosselAndCartesianExamples) {
   EXPECT_FALSE(cartesian.import.notes.empty());  // max_z_velocity, position_max: not modelled
 }
 
+// The printer runs the file with Klipper's M204, whatever the slicer wrote for: both
+// kinematics set it, with the file as its source.
+TEST(KlipperConfig, SetsKlippersM204WithItsSource) {
+  for (const std::string& file : {shared_dir + "example-cartesian.cfg",
+                                  shared_dir + "printer-anycubic-kossel-plus-2017.cfg"}) {
+    const Loaded l = load(file);
+    EXPECT_EQ(l.config.gcode.m204, M204Dialect::klipper) << file;
+    EXPECT_EQ(l.sources.at("gcode.m204"), file + ": Klipper firmware, M204 as Klipper reads it");
+    EXPECT_EQ(parse_options(l.config).m204, M204Dialect::klipper);
+  }
+}
+
 TEST(KlipperConfig, CoreXYIsAnErrorNamingIt) {
   try {
     load(shared_dir + "example-corexy.cfg");
@@ -280,6 +292,8 @@ TEST(MarlinDelta, M503Dump) {
   const Loaded l = load(machines_dir + "marlin-m503.txt");
   const MachineConfig& m = l.config.machine;
   EXPECT_EQ(l.import.format, "marlin");
+  EXPECT_EQ(l.config.gcode.m204, M204Dialect::marlin);  // Marlin's own letters, left default
+  EXPECT_EQ(l.sources.at("gcode.m204"), "default");
   EXPECT_EQ(m.delta.arm_length, 269.0);
   EXPECT_EQ(m.delta.delta_radius, 134.4);
   EXPECT_EQ(m.delta.tower_angle, (std::array<double, 3>{210, 330, 90}));
