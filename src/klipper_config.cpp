@@ -195,6 +195,9 @@ void read_delta_limits(const Options& o, MachineImport& out) {
       o.source(l.velocity, ""));
   add(out, "machine.max_acceleration", number_text(l.accel.value), where_of(o, l.accel),
       o.source(l.accel, ""));
+  // Klipper moves at max_accel until the file's first M204.
+  add(out, "planner.acceleration", number_text(l.accel.value), where_of(o, l.accel),
+      o.source(l.accel, ""));
   out.notes.push_back(
       "delta: each carriage is held to machine.max_joint_velocity = max_z_velocity and "
       "machine.max_joint_acceleration = max_z_accel (default max_accel); Klipper's tool limits "
@@ -330,6 +333,9 @@ void read_cartesian(const Options& o, MachineImport& out) {
   add(out, "machine.max_speed", number_text(l.velocity.value), where_of(o, l.velocity),
       o.source(l.velocity, ""));
   add(out, "machine.max_acceleration", number_text(l.accel.value), where_of(o, l.accel),
+      o.source(l.accel, ""));
+  // Klipper moves at max_accel until the file's first M204.
+  add(out, "planner.acceleration", number_text(l.accel.value), where_of(o, l.accel),
       o.source(l.accel, ""));
   note_cartesian_z(o, l.z_velocity, l.velocity, out);
   note_cartesian_z(o, l.z_accel, l.accel, out);

@@ -208,6 +208,8 @@ TEST(MachineCli, KlipperMachineReadsM204AsKlipper) {
   EXPECT_NE(printed.out.find("m204: klipper  # from " + cfg + ": Klipper firmware"),
             std::string::npos)
       << printed.out;
+  EXPECT_NE(printed.out.find("\n  acceleration: 3000  # from " + cfg), std::string::npos)
+      << printed.out;
   const auto duration = [&](const std::string& set, const std::string& warned) {
     const Result r = run("--machine '" + cfg + "' " + set + " '" + gcode.string() +
                          "' -o /dev/null --report '" + report.string() + "'");
@@ -219,10 +221,11 @@ TEST(MachineCli, KlipperMachineReadsM204AsKlipper) {
     return nlohmann::json::parse(read_file(report)).at("totals").at("duration_s").get<double>();
   };
   // The extrusion of 140 mm at 100 mm/s, rest to rest, takes L / v + v / a: at 800 mm/s^2
-  // (Marlin's P) 100 / 800 - 100 / 1000 = 0.025 s longer than at planner.acceleration's 1000
-  // (Klipper ignored the line); the travel runs at 1000 in both.
+  // (Marlin's P) 100 / 800 - 100 / 3000 = 0.0917 s longer than at the printer's max_accel of
+  // 3000, which the import makes planner.acceleration and Klipper keeps (it ignored the line);
+  // the travel runs at 3000 in both.
   const double klipper = duration("", "warned"), marlin = duration("--set gcode.m204=marlin", "");
-  EXPECT_NEAR(marlin - klipper, 0.025, 0.002);
+  EXPECT_NEAR(marlin - klipper, 100.0 / 800 - 100.0 / 3000, 0.002);
 }
 
 TEST(MachineCli, CorexyExitsWithAConfigError) {
