@@ -60,7 +60,8 @@ steadyfeed_set_warnings(test_realtime_kinematics)
 add_test(NAME realtime_kinematics COMMAND test_realtime_kinematics)
 
 # The installed package works for a consumer: install into a scratch prefix, then configure and
-# build tests/consumer against it.
+# build tests/consumer against it, with this build's compiler flags (a sanitizer build's library
+# needs its runtime in the consumer's link).
 add_test(NAME install_and_consume
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${PROJECT_BINARY_DIR}
@@ -68,6 +69,7 @@ add_test(NAME install_and_consume
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
     -DGENERATOR=${CMAKE_GENERATOR}
     -DCXX=${CMAKE_CXX_COMPILER}
+    "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
 

@@ -9,7 +9,8 @@ endif()
 function(consume name dir exe)
   set(build ${WORK_DIR}/${name})
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${dir} -B ${build} -G ${GENERATOR}
-    -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix RESULT_VARIABLE rc)
+    -DCMAKE_CXX_COMPILER=${CXX} "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}"
+    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix RESULT_VARIABLE rc)
   if(rc)
     message(FATAL_ERROR "${name}: configure failed: ${rc}")
   endif()
