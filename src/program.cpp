@@ -781,6 +781,8 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
       plan ? Interpolator(path, plan->profile.view(), kinematics, settings_.stepper)
            : Interpolator(path, motion, kinematics, settings_.stepper);
   CruiseWindow cruise(interpolator.stepper(), plan != nullptr);
+  const TickLimits limits{tick_speed_limit(machine_) * (1 + 1e-9),
+                          tick_acceleration_limit(machine_) * (1 + 1e-9)};
   RippleMeter ripple;
   std::size_t stretch = 0;
   TickOutput out;
@@ -809,7 +811,7 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
     record.joint_acceleration = out.joints.acceleration;
     record.e = map.e_at(l, edge);
     record.e_rate = map.e_slope(edge) * map.slope() * sp.speed;
-    check_tick_limits<K>(out, motion, run, line, stats);
+    check_tick_limits<K>(out, limits, motion, run, line, stats);
 
     const double cruise_v = have_prev ? cruise.speed(prev.t, sp.t) : 0.0;
     if (have_prev) {
@@ -836,12 +838,11 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
 // Peaks into the run's stats, and the per-tick limit check: a tick over a limit is counted and,
 // with --strict and no feasibility scan, refused naming the G-code line.
 template <typename K>
-void ProgramPlanner::check_tick_limits(const TickOutput& out, const MotionSettings& motion,
-                                       const Run& run, std::size_t line, RunStats& stats) {
+void ProgramPlanner::check_tick_limits(const TickOutput& out, const TickLimits& limits,
+                                       const MotionSettings& motion, const Run& run,
+                                       std::size_t line, RunStats& stats) {
   constexpr bool delta = std::is_same_v<K, LinearDelta>;
   const Setpoint& sp = out.tool;
-  const double vmax = tick_speed_limit(machine_) * (1 + 1e-9);
-  const double amax = tick_acceleration_limit(machine_) * (1 + 1e-9);
   const double t = static_cast<double>(next_tick_) * settings_.motion.servo_period;
   const Eigen::Vector3d qd = out.joints.velocity.cwiseAbs(),
                         qdd = out.joints.acceleration.cwiseAbs();
@@ -850,8 +851,9 @@ void ProgramPlanner::check_tick_limits(const TickOutput& out, const MotionSettin
   stats.peak_joint_velocity = stats.peak_joint_velocity.cwiseMax(qd);
   stats.peak_joint_acceleration = stats.peak_joint_acceleration.cwiseMax(qdd);
   stats.peak_speed = std::max(stats.peak_speed, sp.speed);
-  const bool over = delta ? (qd.maxCoeff() > vmax || qdd.maxCoeff() > amax)
-                          : (sp.velocity.norm() > vmax || sp.acceleration.norm() > amax);
+  const bool over =
+      delta ? (qd.maxCoeff() > limits.speed || qdd.maxCoeff() > limits.acceleration)
+            : (sp.velocity.norm() > limits.speed || sp.acceleration.norm() > limits.acceleration);
   if (!over) return;
   ++stats.limit_exceeded_ticks;
   ++totals_.limit_exceeded_ticks;

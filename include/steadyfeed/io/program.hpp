@@ -217,6 +217,11 @@ class ProgramPlanner final : public RunSink {
  private:
   struct PathMap;
   struct PlannedPath;
+  // The per-tick check's bounds with their rounding slack, computed once per path.
+  struct TickLimits {
+    double speed;         // tick_speed_limit(), a little above [mm/s]
+    double acceleration;  // tick_acceleration_limit(), a little above [mm/s^2]
+  };
   struct RunPolyline;
   void warn(std::size_t line, std::string message);
   // Builds the paths of a run's polyline split at the run vertices `stops` (sorted, inner), each
@@ -241,9 +246,12 @@ class ProgramPlanner final : public RunSink {
                                                 std::vector<PlannedPath>& paths,
                                                 PathDiagnostics& diagnostics,
                                                 std::vector<CornerSpeed>& slow);
+  // A run's stats before any path is stepped: counts, lengths and the start time.
   RunStats start_stats(const Run& run, bool inserted, const RunPolyline& line, std::size_t paths,
                        const PathDiagnostics& diagnostics, std::size_t floor_stops);
+  // One warning per corner made an exact stop, in vertex order (sorts `slow`).
   void warn_slow_corners(const Run& run, std::vector<CornerSpeed>& slow);
+  // The map from a path's arc length to the run's polyline length and E.
   static PathMap path_map(const PlannedPath& p, const RunPolyline& line);
   // Chooses the speed of one path (profile or one speed) and steps it.
   template <typename K>
@@ -286,8 +294,9 @@ class ProgramPlanner final : public RunSink {
                  RunStats& stats);
   // Peaks and the per-tick limit check of one setpoint; `line` names it in a --strict error.
   template <typename K>
-  void check_tick_limits(const TickOutput& out, const MotionSettings& motion, const Run& run,
-                         std::size_t line, RunStats& stats);
+  void check_tick_limits(const TickOutput& out, const TickLimits& limits,
+                         const MotionSettings& motion, const Run& run, std::size_t line,
+                         RunStats& stats);
   void emit(TickRecord& record);
 
   ProgramSettings settings_;
