@@ -42,7 +42,11 @@ if(TARGET planner_cli)
   target_compile_definitions(test_machine_cli PRIVATE PLANNER_CLI="$<TARGET_FILE:planner_cli>")
   add_dependencies(test_machine_cli planner_cli)
 endif()
-steadyfeed_add_test(test_feasibility SOURCES plan/test_feasibility.cpp)
+steadyfeed_add_test(test_feasibility SOURCES plan/test_path_samples.cpp plan/test_brent.cpp
+                                              plan/test_machine_limits.cpp plan/test_limit_scan.cpp
+                                              plan/test_max_speed.cpp plan/test_binding_samples.cpp
+                                              plan/test_speed_choice.cpp plan/test_polyline_split.cpp
+                                              plan/test_ramp_bounds.cpp)
 steadyfeed_add_test(test_realtime_alloc SOURCES core/test_realtime_alloc.cpp
                                                  support/counting_allocator.cpp)
 steadyfeed_add_test(test_kinematics SOURCES core/test_kinematics.cpp support/counting_allocator.cpp)

@@ -1,0 +1,111 @@
+// The samples of a path that the feasibility units bound (path_samples.hpp): order, density,
+// refined peaks against an independent dense search, and bad input.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "feasibility_fixtures.hpp"
+#include "steadyfeed/core/cartesian.hpp"
+#include "steadyfeed/core/linear_delta.hpp"
+#include "steadyfeed/plan/max_speed.hpp"
+#include "steadyfeed/plan/path_samples.hpp"
+
+namespace {
+
+using namespace steadyfeed;
+namespace fx = steadyfeed::test;
+constexpr double inf = fx::unlimited;
+
+TEST(PathSamples, SamplesAreOrderedAndDenseEnough) {
+  const Path path = fx::circle();
+  const auto samples = path_samples(path, LinearDelta{});
+  for (std::size_t k = 1; k < samples.size(); ++k) {
+    ASSERT_GE(samples[k].where.s, samples[k - 1].where.s - 1e-12) << k;
+    ASSERT_LE(samples[k].where.s - samples[k - 1].where.s, 0.5 + 1e-12) << k;
+  }
+  EXPECT_NEAR(samples.front().where.s, 0.0, 1e-15);
+  EXPECT_NEAR(samples.back().where.s, path.length(), 1e-9);
+}
+
+// The scanned peaks of every refined quantity (curvature, |J_i t|, |G_i|) on blends from gentle
+// to nearly reversing agree with an independent search: 20 000 uniform samples of the blend, then
+// a ternary search of 200 steps around the best, with the tangent and curvature computed here.
+template <typename K>
+void expect_refined_peaks_match_a_dense_search(const K& kin) {
+  for (const double degrees : {20.0, 90.0, 150.0, 170.0, 174.5}) {
+    const double a = degrees * M_PI / 180;
+    const std::vector<Eigen::Vector3d> pts = {
+        {-30, 10, 5}, {0, 10, 5}, {30 * std::cos(a), 10 + 30 * std::sin(a), 5}};
+    const Path path = fx::parabola_path(pts, 4.0);
+    const std::vector<PathSample> samples = path_samples(path, kin);
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      const Segment<double>& seg = path.segment(i);
+      if (seg.kind == SegmentKind::line) continue;
+      const auto quantity = [&](double u, int q) {
+        const auto jet = seg.jet(u);
+        const double speed = jet.first.norm();
+        const Eigen::Vector3d t = jet.first / speed;
+        const Eigen::Vector3d k = (jet.second - jet.second.dot(t) * t) / (speed * speed);
+        Eigen::Vector3d jt, g;
+        EXPECT_EQ(kin.tangent_terms(jet.point, t, k, jt, g), KinematicsStatus::ok);
+        return q == 0 ? k.norm() : q <= 3 ? std::fabs(jt(q - 1)) : std::fabs(g(q - 4));
+      };
+      for (int q = 0; q < 7; ++q) {
+        constexpr int n = 20000;
+        int best = 0;
+        for (int j = 1; j <= n; ++j) {
+          if (quantity(static_cast<double>(j) / n, q) > quantity(static_cast<double>(best) / n, q))
+            best = j;
+        }
+        double lo = std::max(0, best - 1) / static_cast<double>(n);
+        double hi = std::min(n, best + 1) / static_cast<double>(n);
+        for (int step = 0; step < 200; ++step) {
+          const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+          (quantity(m1, q) < quantity(m2, q) ? lo : hi) =
+              quantity(m1, q) < quantity(m2, q) ? m1 : m2;
+        }
+        const double reference = std::max({quantity(lo, q), quantity(0.0, q), quantity(1.0, q)});
+        double scanned = 0;
+        for (const PathSample& p : samples) {
+          if (p.where.segment != i) continue;
+          scanned = std::max(scanned, q == 0   ? p.curvature.norm()
+                                      : q <= 3 ? std::fabs(p.jt(q - 1))
+                                               : std::fabs(p.g(q - 4)));
+        }
+        EXPECT_NEAR(scanned, reference, 1e-10 * reference) << degrees << " degrees, quantity " << q;
+      }
+    }
+  }
+}
+
+TEST(PathSamples, RefinedPeaksMatchADenseSearch) {
+  expect_refined_peaks_match_a_dense_search(LinearDelta{});
+  expect_refined_peaks_match_a_dense_search(Cartesian{});
+}
+
+TEST(PathSamples, OutsideTheWorkspaceAndBadSettingsThrow) {
+  const LinearDelta delta;
+  // 300 mm from the centre is beyond the default arms' reach.
+  const Path far = fx::parabola_path({{0, 0, 0}, {300, 0, 0}, {300, 10, 0}}, 1.0);
+  try {
+    max_constant_speed(far, delta, MachineLimits{}, 0.0);
+    ADD_FAILURE() << "an unreachable path was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::workspace);
+    EXPECT_NE(std::string(e.what()).find("outside the workspace"), std::string::npos) << e.what();
+  }
+  const Path path = fx::circle();
+  ScanSettings bad;
+  bad.line_spacing = 0;
+  EXPECT_THROW(path_samples(path, delta, bad), Error);
+  bad = ScanSettings{};
+  bad.blend_samples = 0;
+  EXPECT_THROW(path_samples(path, delta, bad), Error);
+  EXPECT_THROW(path_samples(Path{}, delta), Error);
+}
+
+}  // namespace
