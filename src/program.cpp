@@ -511,17 +511,15 @@ struct PathStretches {
   std::vector<std::size_t> vertex;  // run vertex whose move (or corner) the stretch belongs to
 };
 
-}  // namespace
-
-template <typename K>
-RunSpeedPlan ProgramPlanner::plan_profile_path(const K& kinematics, const Path& path,
-                                               std::size_t offset, PathMap& map, const Run& run,
-                                               RunStats& stats) {
+// `feed(v)` and `acceleration(v)` are the requested ones of the move ending at run vertex v
+// [mm/s, mm/s^2]; `jerk` the S-curve jerk, 0 for trapezoids [mm/s^3]. `offset` is the run vertex
+// of the path's first point.
+template <typename Map, typename Feed, typename Acceleration>
+PathStretches path_stretches(const Path& path, std::size_t offset, Map& map, const Feed& feed,
+                             const Acceleration& acceleration, double jerk) {
   PathStretches out;
-  const auto push = [&](double begin, double length, double feed, double acceleration,
-                        std::size_t vertex) {
-    out.stretches.push_back(
-        {std::max(length, 0.0), feed, acceleration, settings_.max_jerk.value_or(0.0)});
+  const auto push = [&](double begin, double length, double f, double a, std::size_t vertex) {
+    out.stretches.push_back({std::max(length, 0.0), f, a, jerk});
     out.begin.push_back(begin);
     out.vertex.push_back(vertex);
   };
@@ -529,8 +527,8 @@ RunSpeedPlan ProgramPlanner::plan_profile_path(const K& kinematics, const Path& 
   for (const Segment<double>& seg : path.segments()) {
     if (seg.kind != SegmentKind::line && seg.corner >= 0) {
       const std::size_t v = offset + path.corners()[static_cast<std::size_t>(seg.corner)].vertex;
-      push(seg.start, seg.length, std::min(requested_feed(run, v), requested_feed(run, v + 1)),
-           std::min(requested_acceleration(run, v), requested_acceleration(run, v + 1)), v);
+      push(seg.start, seg.length, std::min(feed(v), feed(v + 1)),
+           std::min(acceleration(v), acceleration(v + 1)), v);
       continue;
     }
     double s = seg.start, l = map.polyline_at(seg.start);
@@ -539,29 +537,24 @@ RunSpeedPlan ProgramPlanner::plan_profile_path(const K& kinematics, const Path& 
     for (;;) {
       const double s_next = s + (L[e + 1] - l);
       if (!(e + 2 < L.size() && s_next < end - 1e-9)) break;
-      push(s, s_next - s, requested_feed(run, e + 1), requested_acceleration(run, e + 1), e + 1);
+      push(s, s_next - s, feed(e + 1), acceleration(e + 1), e + 1);
       s = s_next;
       l = L[++e];
     }
-    push(s, end - s, requested_feed(run, e + 1), requested_acceleration(run, e + 1), e + 1);
+    push(s, end - s, feed(e + 1), acceleration(e + 1), e + 1);
   }
-  ScanSettings scan;
-  scan.servo_period = settings_.motion.servo_period;
-  RunSpeedPlan plan;
-  try {
-    plan = plan_run_speed(path, kinematics, scan_limits(), out.stretches, out.begin,
-                          settings_.motion.servo_period, scan);
-  } catch (Error& error) {
-    if (error.kind() != ErrorKind::workspace && error.kind() != ErrorKind::infeasible) throw;
-    const std::size_t line = run.vertices.back().line;
-    throw Error(
-        error.kind(),
-        (error.kind() == ErrorKind::workspace ? "the smoothed path leaves the workspace: " : "") +
-            error.message(),
-        SourceLocation{settings_.file_name, line, 0, ""});
-  }
-  // The lowest constant speed the limits allow on a stretch, as the constant-speed policies
-  // report their binding corner.
+  return out;
+}
+
+// G-code line of the move (or corner) a stretch belongs to.
+std::size_t stretch_line(const PathStretches& stretches, std::size_t j, const Run& run) {
+  return run.vertices[std::min(stretches.vertex[j], run.vertices.size() - 1)].line;
+}
+
+// The lowest constant speed the limits allow on a stretch, as the constant-speed policies
+// report their binding corner.
+void record_lowest_binding(const RunSpeedPlan& plan, const PathStretches& stretches, const Run& run,
+                           RunStats& stats) {
   for (std::size_t j = 0; j < plan.stretches.size(); ++j) {
     const StretchBinding& b = plan.bindings[j];
     if (!std::isfinite(b.speed) || (stats.scanned && !(b.speed < stats.max_feasible_speed)))
@@ -570,17 +563,24 @@ RunSpeedPlan ProgramPlanner::plan_profile_path(const K& kinematics, const Path& 
     stats.max_feasible_speed = b.speed;
     stats.binding_limit = to_string(b.limit);
     stats.binding_joint = b.joint;
-    stats.binding_line = run.vertices[std::min(out.vertex[j], run.vertices.size() - 1)].line;
+    stats.binding_line = stretch_line(stretches, j, run);
     stats.binding_position = b.position;
   }
+}
+
+// One dip per run of consecutive stretches capped below their feed by a limit, at its lowest.
+void record_dips(const RunSpeedPlan& plan, const PathStretches& stretches, const Run& run,
+                 RunStats& stats) {
+  const auto capped = [&](std::size_t j) {
+    return plan.bindings[j].bound && plan.stretches[j].cap < plan.requested[j] * (1 - 1e-9);
+  };
   for (std::size_t j = 0; j < plan.stretches.size(); ++j) {
-    const StretchBinding& b = plan.bindings[j];
-    if (!b.bound || !(plan.stretches[j].cap < plan.requested[j] * (1 - 1e-9))) continue;
-    const bool continues = j > 0 && plan.bindings[j - 1].bound && !stats.dips.empty() &&
-                           plan.stretches[j - 1].cap < plan.requested[j - 1] * (1 - 1e-9);
+    if (!capped(j)) continue;
+    const bool continues = j > 0 && capped(j - 1) && !stats.dips.empty();
     if (continues && stats.dips.back().speed <= plan.stretches[j].cap) continue;
+    const StretchBinding& b = plan.bindings[j];
     SpeedDip dip;
-    dip.line = run.vertices[std::min(out.vertex[j], run.vertices.size() - 1)].line;
+    dip.line = stretch_line(stretches, j, run);
     dip.speed = plan.stretches[j].cap;
     dip.requested = plan.requested[j];
     dip.limit = to_string(b.limit);
@@ -591,6 +591,34 @@ RunSpeedPlan ProgramPlanner::plan_profile_path(const K& kinematics, const Path& 
     else
       stats.dips.push_back(dip);
   }
+}
+
+}  // namespace
+
+template <typename K>
+RunSpeedPlan ProgramPlanner::plan_profile_path(const K& kinematics, const Path& path,
+                                               std::size_t offset, PathMap& map, const Run& run,
+                                               RunStats& stats) {
+  const PathStretches stretches = path_stretches(
+      path, offset, map, [&](std::size_t v) { return requested_feed(run, v); },
+      [&](std::size_t v) { return requested_acceleration(run, v); },
+      settings_.max_jerk.value_or(0.0));
+  ScanSettings scan;
+  scan.servo_period = settings_.motion.servo_period;
+  RunSpeedPlan plan;
+  try {
+    plan = plan_run_speed(path, kinematics, scan_limits(), stretches.stretches, stretches.begin,
+                          settings_.motion.servo_period, scan);
+  } catch (Error& error) {
+    if (error.kind() != ErrorKind::workspace && error.kind() != ErrorKind::infeasible) throw;
+    throw Error(
+        error.kind(),
+        (error.kind() == ErrorKind::workspace ? "the smoothed path leaves the workspace: " : "") +
+            error.message(),
+        SourceLocation{settings_.file_name, run.vertices.back().line, 0, ""});
+  }
+  record_lowest_binding(plan, stretches, run, stats);
+  record_dips(plan, stretches, run, stats);
   return plan;
 }
 
