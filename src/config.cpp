@@ -247,6 +247,32 @@ Entry bound_entry(std::string key, Field field, Range range, const char* unit, d
   return entry;
 }
 
+// A MotionSettings value is checked by motion_check(), the rule the stepper applies, on the
+// defaults with this one value in place, so that each key is judged alone.
+void check_motion_value(double MotionSettings::*member, double value, const std::string& key,
+                        const SourceLocation& where) {
+  MotionSettings motion;
+  motion.*member = value;
+  const TickStatus status = motion_check(motion);
+  if (status != TickStatus::working)
+    fail(key + ": " + describe(status) + ", got " + number_text(value), where);
+}
+
+// planner.servo_period and planner.acceleration.
+Entry motion_entry(std::string key, double MotionSettings::*member) {
+  Entry entry;
+  entry.key = key;
+  entry.set = [key, member](Config& config, const YAML::Node& node, const Origin& origin) {
+    const double value = parse_number(node, key, origin);
+    check_motion_value(member, value, key, origin.at(node));
+    config.planner.motion.*member = value;
+  };
+  entry.text = [member](const Config& config) {
+    return number_text(config.planner.motion.*member);
+  };
+  return entry;
+}
+
 // planner.speed: set, it replaces the F of extrusion moves; unset (`null`), point lists and demos
 // run at the default MotionSettings speed.
 Entry planner_speed_entry() {
@@ -260,7 +286,7 @@ Entry planner_speed_entry() {
       return;
     }
     const double value = parse_number(node, key, origin);
-    check_range(value, kPositive, "[mm/s]", key, origin.at(node));
+    check_motion_value(&MotionSettings::speed, value, key, origin.at(node));
     planner.motion.speed = value;
     planner.speed_overrides_feed = true;
   };
@@ -335,131 +361,142 @@ Entry optional_list_entry(std::string key, Field field, Range range, const char*
   return entry;
 }
 
+// The machine.* keys: kinematics, delta geometry, limits and the travel the firmware allows.
+void add_machine_entries(std::vector<Entry>& t) {
+  t.push_back(enum_entry<Kinematics>(
+      "machine.kinematics", [](auto& c) -> auto& { return c.machine.kinematics; },
+      {{"delta", Kinematics::delta}, {"cartesian", Kinematics::cartesian}}));
+  t.push_back(number_entry(
+      "machine.delta_radius", [](auto& c) -> auto& { return c.machine.delta.delta_radius; },
+      kPositive, "[mm]"));
+  t.push_back(number_entry(
+      "machine.arm_length", [](auto& c) -> auto& { return c.machine.delta.arm_length; }, kPositive,
+      "[mm]"));
+  t.push_back(list_entry(
+      "machine.tower_angles", [](auto& c) -> auto& { return c.machine.delta.tower_angle; },
+      kAnyValue, "[deg]"));
+  t.push_back(list_entry(
+      "machine.tower_radius_trim", [](auto& c) -> auto& { return c.machine.delta.radius_trim; },
+      kAnyValue, "[mm]"));
+  t.push_back(list_entry(
+      "machine.tower_angle_trim", [](auto& c) -> auto& { return c.machine.delta.angle_trim; },
+      kAnyValue, "[deg]"));
+  t.push_back(list_entry(
+      "machine.arm_length_trim", [](auto& c) -> auto& { return c.machine.delta.arm_length_trim; },
+      kAnyValue, "[mm]"));
+  t.push_back(list_entry(
+      "machine.carriage_offsets", [](auto& c) -> auto& { return c.machine.delta.carriage_offset; },
+      kAnyValue, "[mm]"));
+  t.push_back(number_entry(
+      "machine.carriage_min", [](auto& c) -> auto& { return c.machine.delta.carriage_min; },
+      kAnyValue, "[mm]"));
+  t.push_back(number_entry(
+      "machine.carriage_max", [](auto& c) -> auto& { return c.machine.delta.carriage_max; },
+      kAnyValue, "[mm]"));
+  t.push_back(number_entry(
+      "machine.min_arm_angle", [](auto& c) -> auto& { return c.machine.delta.min_arm_angle; },
+      Range{0.0, 90.0, false, true}, "[deg]"));
+  t.push_back(number_entry(
+      "machine.max_joint_velocity",
+      [](auto& c) -> auto& { return c.machine.limits.max_joint_velocity; }, kPositive, "[mm/s]"));
+  t.push_back(number_entry(
+      "machine.max_joint_acceleration",
+      [](auto& c) -> auto& { return c.machine.limits.max_joint_acceleration; }, kPositive,
+      "[mm/s^2]"));
+  t.push_back(number_entry(
+      "machine.max_acceleration",
+      [](auto& c) -> auto& { return c.machine.limits.max_acceleration; }, kPositive, "[mm/s^2]"));
+  t.push_back(number_entry(
+      "machine.max_speed", [](auto& c) -> auto& { return c.machine.limits.max_speed; }, kPositive,
+      "[mm/s]"));
+  t.push_back(bound_entry(
+      "machine.print_radius", [](auto& c) -> auto& { return c.machine.delta.print_radius; },
+      kPositive, "[mm]", kInfinity));
+  t.push_back(bound_entry(
+      "machine.minimum_z_position", [](auto& c) -> auto& { return c.machine.delta.min_z; },
+      kAnyValue, "[mm]", -kInfinity));
+  t.push_back(optional_list_entry(
+      "machine.position_endstop", [](auto& c) -> auto& { return c.machine.position_endstop; },
+      kAnyValue, "[mm]"));
+  t.push_back(optional_list_entry(
+      "machine.home_position", [](auto& c) -> auto& { return c.machine.home_position; }, kAnyValue,
+      "[mm]"));
+  t.push_back(optional_list_entry(
+      "machine.position_min", [](auto& c) -> auto& { return c.machine.position_min; }, kAnyValue,
+      "[mm]"));
+  t.push_back(optional_list_entry(
+      "machine.position_max", [](auto& c) -> auto& { return c.machine.position_max; }, kAnyValue,
+      "[mm]"));
+}
+
+// The planner.* keys: motion, feeds, speed policy, path building and blends.
+void add_planner_entries(std::vector<Entry>& t) {
+  t.push_back(motion_entry("planner.servo_period", &MotionSettings::servo_period));
+  t.push_back(planner_speed_entry());
+  t.push_back(motion_entry("planner.acceleration", &MotionSettings::acceleration));
+  t.push_back(optional_number_entry(
+      "planner.max_jerk", [](auto& c) -> auto& { return c.planner.max_jerk; }, kPositive,
+      "[mm/s^3]"));
+  t.push_back(number_entry(
+      "planner.travel_speed", [](auto& c) -> auto& { return c.planner.travel_speed; }, kPositive,
+      "[mm/s]"));
+  t.push_back(
+      enum_entry<StepperMode>("planner.stepper", [](auto& c) -> auto& { return c.planner.stepper; },
+                              {{"taylor", StepperMode::taylor}, {"exact", StepperMode::exact}}));
+  t.push_back(enum_entry<SpeedPolicy>("planner.speed_policy",
+                                      [](auto& c) -> auto& { return c.planner.speed_policy; },
+                                      {{"profile", SpeedPolicy::profile},
+                                       {"fixed", SpeedPolicy::fixed},
+                                       {"max_feasible", SpeedPolicy::max_feasible}}));
+  t.push_back(number_entry(
+      "planner.min_corner_speed", [](auto& c) -> auto& { return c.planner.min_corner_speed; },
+      kNonNegative, "[mm/s]"));
+  t.push_back(number_entry(
+      "planner.reversal_angle", [](auto& c) -> auto& { return c.planner.path.reversal_angle_deg; },
+      Range{0.0, 180.0, true, false}, "[deg]"));
+  t.push_back(number_entry(
+      "planner.collinear_angle",
+      [](auto& c) -> auto& { return c.planner.path.collinear_angle_deg; },
+      Range{0.0, 180.0, false, true}, "[deg]"));
+  t.push_back(number_entry(
+      "planner.merge_distance", [](auto& c) -> auto& { return c.planner.path.merge_distance; },
+      kNonNegative, "[mm]"));
+  t.push_back(enum_entry<BlendShape>("planner.blend.shape",
+                                     [](auto& c) -> auto& { return c.planner.path.blend.shape; },
+                                     {{"parabola", BlendShape::parabola},
+                                      {"rational", BlendShape::rational},
+                                      {"circular", BlendShape::circular}}));
+  t.push_back(blend_size_entry("planner.blend.delta", BlendSizing::delta));
+  t.push_back(blend_size_entry("planner.blend.tolerance", BlendSizing::tolerance));
+  t.push_back(number_entry(
+      "planner.blend.weight", [](auto& c) -> auto& { return c.planner.path.blend.weight; },
+      Range{0.0, max_blend_weight, false, false}, "[-]"));
+}
+
+// The gcode.* and output.* keys.
+void add_input_output_entries(std::vector<Entry>& t) {
+  t.push_back(number_entry(
+      "gcode.arc_tolerance", [](auto& c) -> auto& { return c.gcode.arc_chord_tolerance; },
+      kPositive, "[mm]"));
+  t.push_back(bool_entry(
+      "gcode.skip_malformed", [](auto& c) -> auto& { return c.gcode.skip_malformed; }));
+  t.push_back(enum_entry<M204Dialect>(
+      "gcode.m204", [](auto& c) -> auto& { return c.gcode.m204; },
+      {{"marlin", M204Dialect::marlin}, {"klipper", M204Dialect::klipper}}));
+  t.push_back(enum_entry<OutputFormat>("output.format",
+                                       [](auto& c) -> auto& { return c.output.format; },
+                                       {{"csv", OutputFormat::csv}, {"bin", OutputFormat::bin}}));
+  t.push_back(bool_entry(
+      "output.direct_io", [](auto& c) -> auto& { return c.output.direct_io; }));
+}
+
+// Every key, in the order of config/default.yaml.
 const std::vector<Entry>& entries() {
   static const std::vector<Entry> table = [] {
     std::vector<Entry> t;
-    t.push_back(enum_entry<Kinematics>(
-        "machine.kinematics", [](auto& c) -> auto& { return c.machine.kinematics; },
-        {{"delta", Kinematics::delta}, {"cartesian", Kinematics::cartesian}}));
-    t.push_back(number_entry(
-        "machine.delta_radius", [](auto& c) -> auto& { return c.machine.delta.delta_radius; },
-        kPositive, "[mm]"));
-    t.push_back(number_entry(
-        "machine.arm_length", [](auto& c) -> auto& { return c.machine.delta.arm_length; },
-        kPositive, "[mm]"));
-    t.push_back(list_entry(
-        "machine.tower_angles", [](auto& c) -> auto& { return c.machine.delta.tower_angle; },
-        kAnyValue, "[deg]"));
-    t.push_back(list_entry(
-        "machine.tower_radius_trim", [](auto& c) -> auto& { return c.machine.delta.radius_trim; },
-        kAnyValue, "[mm]"));
-    t.push_back(list_entry(
-        "machine.tower_angle_trim", [](auto& c) -> auto& { return c.machine.delta.angle_trim; },
-        kAnyValue, "[deg]"));
-    t.push_back(list_entry(
-        "machine.arm_length_trim", [](auto& c) -> auto& { return c.machine.delta.arm_length_trim; },
-        kAnyValue, "[mm]"));
-    t.push_back(list_entry(
-        "machine.carriage_offsets",
-        [](auto& c) -> auto& { return c.machine.delta.carriage_offset; }, kAnyValue, "[mm]"));
-    t.push_back(number_entry(
-        "machine.carriage_min", [](auto& c) -> auto& { return c.machine.delta.carriage_min; },
-        kAnyValue, "[mm]"));
-    t.push_back(number_entry(
-        "machine.carriage_max", [](auto& c) -> auto& { return c.machine.delta.carriage_max; },
-        kAnyValue, "[mm]"));
-    t.push_back(number_entry(
-        "machine.min_arm_angle", [](auto& c) -> auto& { return c.machine.delta.min_arm_angle; },
-        Range{0.0, 90.0, false, true}, "[deg]"));
-    t.push_back(number_entry(
-        "machine.max_joint_velocity",
-        [](auto& c) -> auto& { return c.machine.limits.max_joint_velocity; }, kPositive, "[mm/s]"));
-    t.push_back(number_entry(
-        "machine.max_joint_acceleration",
-        [](auto& c) -> auto& { return c.machine.limits.max_joint_acceleration; }, kPositive,
-        "[mm/s^2]"));
-    t.push_back(number_entry(
-        "machine.max_acceleration",
-        [](auto& c) -> auto& { return c.machine.limits.max_acceleration; }, kPositive, "[mm/s^2]"));
-    t.push_back(number_entry(
-        "machine.max_speed", [](auto& c) -> auto& { return c.machine.limits.max_speed; }, kPositive,
-        "[mm/s]"));
-    t.push_back(bound_entry(
-        "machine.print_radius", [](auto& c) -> auto& { return c.machine.delta.print_radius; },
-        kPositive, "[mm]", kInfinity));
-    t.push_back(bound_entry(
-        "machine.minimum_z_position", [](auto& c) -> auto& { return c.machine.delta.min_z; },
-        kAnyValue, "[mm]", -kInfinity));
-    t.push_back(optional_list_entry(
-        "machine.position_endstop", [](auto& c) -> auto& { return c.machine.position_endstop; },
-        kAnyValue, "[mm]"));
-    t.push_back(optional_list_entry(
-        "machine.home_position", [](auto& c) -> auto& { return c.machine.home_position; },
-        kAnyValue, "[mm]"));
-    t.push_back(optional_list_entry(
-        "machine.position_min", [](auto& c) -> auto& { return c.machine.position_min; }, kAnyValue,
-        "[mm]"));
-    t.push_back(optional_list_entry(
-        "machine.position_max", [](auto& c) -> auto& { return c.machine.position_max; }, kAnyValue,
-        "[mm]"));
-    t.push_back(number_entry(
-        "planner.servo_period", [](auto& c) -> auto& { return c.planner.motion.servo_period; },
-        kPositive, "[s]"));
-    t.push_back(planner_speed_entry());
-    t.push_back(number_entry(
-        "planner.acceleration", [](auto& c) -> auto& { return c.planner.motion.acceleration; },
-        kPositive, "[mm/s^2]"));
-    t.push_back(optional_number_entry(
-        "planner.max_jerk", [](auto& c) -> auto& { return c.planner.max_jerk; }, kPositive,
-        "[mm/s^3]"));
-    t.push_back(number_entry(
-        "planner.travel_speed", [](auto& c) -> auto& { return c.planner.travel_speed; }, kPositive,
-        "[mm/s]"));
-    t.push_back(enum_entry<StepperMode>(
-        "planner.stepper", [](auto& c) -> auto& { return c.planner.stepper; },
-        {{"taylor", StepperMode::taylor}, {"exact", StepperMode::exact}}));
-    t.push_back(enum_entry<SpeedPolicy>("planner.speed_policy",
-                                        [](auto& c) -> auto& { return c.planner.speed_policy; },
-                                        {{"profile", SpeedPolicy::profile},
-                                         {"fixed", SpeedPolicy::fixed},
-                                         {"max_feasible", SpeedPolicy::max_feasible}}));
-    t.push_back(number_entry(
-        "planner.min_corner_speed", [](auto& c) -> auto& { return c.planner.min_corner_speed; },
-        kNonNegative, "[mm/s]"));
-    t.push_back(number_entry(
-        "planner.reversal_angle",
-        [](auto& c) -> auto& { return c.planner.path.reversal_angle_deg; },
-        Range{0.0, 180.0, true, false}, "[deg]"));
-    t.push_back(number_entry(
-        "planner.collinear_angle",
-        [](auto& c) -> auto& { return c.planner.path.collinear_angle_deg; },
-        Range{0.0, 180.0, false, true}, "[deg]"));
-    t.push_back(number_entry(
-        "planner.merge_distance", [](auto& c) -> auto& { return c.planner.path.merge_distance; },
-        kNonNegative, "[mm]"));
-    t.push_back(enum_entry<BlendShape>("planner.blend.shape",
-                                       [](auto& c) -> auto& { return c.planner.path.blend.shape; },
-                                       {{"parabola", BlendShape::parabola},
-                                        {"rational", BlendShape::rational},
-                                        {"circular", BlendShape::circular}}));
-    t.push_back(blend_size_entry("planner.blend.delta", BlendSizing::delta));
-    t.push_back(blend_size_entry("planner.blend.tolerance", BlendSizing::tolerance));
-    t.push_back(number_entry(
-        "planner.blend.weight", [](auto& c) -> auto& { return c.planner.path.blend.weight; },
-        Range{0.0, max_blend_weight, false, false}, "[-]"));
-    t.push_back(number_entry(
-        "gcode.arc_tolerance", [](auto& c) -> auto& { return c.gcode.arc_chord_tolerance; },
-        kPositive, "[mm]"));
-    t.push_back(bool_entry(
-        "gcode.skip_malformed", [](auto& c) -> auto& { return c.gcode.skip_malformed; }));
-    t.push_back(enum_entry<M204Dialect>(
-        "gcode.m204", [](auto& c) -> auto& { return c.gcode.m204; },
-        {{"marlin", M204Dialect::marlin}, {"klipper", M204Dialect::klipper}}));
-    t.push_back(enum_entry<OutputFormat>("output.format",
-                                         [](auto& c) -> auto& { return c.output.format; },
-                                         {{"csv", OutputFormat::csv}, {"bin", OutputFormat::bin}}));
-    t.push_back(bool_entry(
-        "output.direct_io", [](auto& c) -> auto& { return c.output.direct_io; }));
+    add_machine_entries(t);
+    add_planner_entries(t);
+    add_input_output_entries(t);
     return t;
   }();
   return table;
@@ -549,7 +586,7 @@ void check_delta(const MachineConfig& machine, const Locate& locate) {
 void check_consistency(const Config& config, const Locate& locate) {
   if (config.machine.kinematics == Kinematics::delta) check_delta(config.machine, locate);
   const PathSettings& path = config.planner.path;
-  if (!(path.collinear_angle_deg < path.reversal_angle_deg))
+  if (!angles_valid(path))
     fail("planner.collinear_angle must be below planner.reversal_angle",
          locate({"planner.reversal_angle", "planner.collinear_angle"}));
 }

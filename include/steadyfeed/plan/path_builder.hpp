@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/core/path.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed {
 
@@ -133,6 +133,14 @@ inline void check_blend_settings(const BlendSettings& b, const std::string& wher
 
 }  // namespace detail
 
+// The one rule for the corner angles: 0 <= collinear_angle < reversal_angle <= 180 degrees (a
+// corner cannot be both too straight to blend and a reversal).
+inline bool angles_valid(const PathSettings& settings) noexcept {
+  return settings.collinear_angle_deg >= 0 &&
+         settings.collinear_angle_deg < settings.reversal_angle_deg &&
+         settings.reversal_angle_deg <= 180;
+}
+
 // Builds the smoothed runs of a polyline [mm]. The blend size at vertex j is
 // delta_j = min(delta_requested_j, |edge_in|/2, |edge_out|/2), where the request is the fixed
 // delta, or for a tolerance eps the delta whose deviation is exactly eps:
@@ -150,9 +158,7 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
   detail::check_blend_settings(settings.blend, "blend settings");
   if (!(settings.merge_distance >= 0) || !std::isfinite(settings.merge_distance))
     throw Error(ErrorKind::config, "merge_distance must be >= 0");
-  if (!(settings.collinear_angle_deg >= 0 &&
-        settings.collinear_angle_deg < settings.reversal_angle_deg &&
-        settings.reversal_angle_deg <= 180))
+  if (!angles_valid(settings))
     throw Error(ErrorKind::config,
                 "angles must satisfy 0 <= collinear_angle < reversal_angle <= 180 degrees");
 
