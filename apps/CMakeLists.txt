@@ -8,7 +8,15 @@ add_executable(planner_cli
   planner_cli/planner_cli.cpp
   planner_cli/planner_cli_input.cpp
   planner_cli/planner_cli_report.cpp
+  planner_cli/plot_collector.cpp
+  planner_cli/plot_envelope.cpp
+  planner_cli/plot_path_panel.cpp
+  planner_cli/plot_selection.cpp
+  planner_cli/plot_summary_panel.cpp
+  planner_cli/plot_time_panels.cpp
+  planner_cli/plot_trace.cpp
   planner_cli/svg_plot.cpp
+  planner_cli/svg_writer.cpp
 )
 target_link_libraries(planner_cli PRIVATE steadyfeed::steadyfeed CLI11::CLI11
                                           nlohmann_json::nlohmann_json fmt::fmt)

@@ -73,6 +73,7 @@ const char* const description =
 int main(int argc, char** argv) {
   CLI::App app{description, "planner_cli"};
   std::string config_file, machine_file, output = "-", format, report_file, plot_file, input;
+  std::string plot_layer, plot_time, plot_view;
   std::vector<std::string> overrides;
   std::vector<double> translate;
   bool progress = false, strict = false, print_config = false;
@@ -93,7 +94,16 @@ int main(int argc, char** argv) {
   app.add_option("--format", format, "Setpoint format (default: output.format)")
       ->check(CLI::IsMember({"csv", "bin"}));
   app.add_option("--report", report_file, "Write a JSON report to this file");
-  app.add_option("--plot", plot_file, "Write an SVG plot (XY path, speed, joint accelerations)");
+  app.add_option("--plot", plot_file,
+                 "Write an SVG plot: the path coloured by speed with dips and limit ticks marked "
+                 "(G-code line on hover), speed, joint acceleration and jerk against time, and a "
+                 "summary");
+  app.add_option("--plot-layer", plot_layer,
+                 "Plot one layer: N (index from 0, in print order) or z=Z [mm, after --translate]");
+  app.add_option("--plot-time", plot_time, "Plot the ticks of a time window T0:T1 [s]");
+  app.add_option("--plot-view", plot_view, "Path panel seen from above (xy) or the front (xz)")
+      ->check(CLI::IsMember({"xy", "xz"}))
+      ->default_str("xy");
   app.add_flag("--progress", progress, "Progress line on stderr (default when it is a terminal)");
   app.add_flag("--strict", strict, "Fail (exit 4) when a machine limit would be exceeded");
   app.add_option("--translate", translate, "Add X,Y,Z [mm] to every input point")
@@ -146,8 +156,10 @@ int main(int argc, char** argv) {
     } else {
       writer = &bin_writer.emplace(*out);
     }
+    const cli::PlotSelection selection =
+        cli::parse_plot_selection(plot_layer, plot_time, plot_view);
     std::optional<cli::PlotCollector> plot;
-    if (!plot_file.empty()) plot.emplace();
+    if (!plot_file.empty()) plot.emplace(selection, tick_acceleration_limit(machine));
     cli::CliSink sink(*writer, plot ? &*plot : nullptr, !report_file.empty(), input_name);
     ProgramPlanner planner(settings, machine, sink);
 
@@ -177,9 +189,25 @@ int main(int argc, char** argv) {
       inputs.machine_notes = built.notes;
       cli::write_report(report_file, inputs, config, machine, totals, sink);
     }
-    if (plot)
-      plot->write_svg(plot_file, "planner_cli: " + input, tick_acceleration_limit(machine),
-                      machine.kind == Kinematics::delta ? "towers A/B/C" : "axes X/Y/Z");
+    if (plot) {
+      plot->finish();
+      cli::PlotContext ctx;
+      ctx.title = "planner_cli: " + input;
+      ctx.speed_limit = tick_speed_limit(machine);
+      ctx.speed_limit_is_tool = machine.kind == Kinematics::cartesian;
+      ctx.joint_label = machine.kind == Kinematics::delta ? "towers A/B/C" : "axes X/Y/Z";
+      ctx.totals = {totals.duration,
+                    totals.extrusion_length,
+                    totals.extrusion_length > 0
+                        ? totals.extrusion_at_feed_length / totals.extrusion_length
+                        : 0.0,
+                    totals.runs,
+                    totals.dips,
+                    totals.limit_exceeded_ticks,
+                    sink.max_ripple(),
+                    sink.max_deviation()};
+      cli::write_svg(plot_file, *plot, ctx);
+    }
     fmt::print(stderr,
                "planner_cli: {} runs ({} skipped), {} ticks, {:.6g} s, {:.6g} mm, {} warnings, "
                "max ripple {:.3g}, max deviation {:.3g} mm\n",

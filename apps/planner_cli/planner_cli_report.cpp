@@ -15,6 +15,7 @@ CliSink::CliSink(TickSink& writer, PlotCollector* plot, bool keep_runs, std::str
     : writer_(&writer), plot_(plot), keep_runs_(keep_runs), input_name_(std::move(input_name)) {}
 
 void CliSink::on_run(const RunStats& stats) {
+  if (plot_) plot_->on_run(stats);
   max_ripple_ = std::max(max_ripple_, stats.ripple);
   max_deviation_ = std::max(max_deviation_, stats.max_deviation);
   peak_qd_ = peak_qd_.cwiseMax(stats.peak_joint_velocity);

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "plot_collector.hpp"
 #include "steadyfeed/io/config.hpp"
 #include "steadyfeed/io/gcode.hpp"
 #include "steadyfeed/io/program.hpp"
-#include "svg_plot.hpp"
 
 namespace steadyfeed::cli {
 
