@@ -30,20 +30,17 @@ Eigen::Vector2d PlotCollector::project(const Eigen::Vector3d& p) const {
 }
 
 std::array<double, 3> PlotCollector::jerk(const TickRecord& r) {
-  // q_ is a ring: q_[head_] the tick before, then the two before it.
+  // Differences of q, updated in place: d1 = q - q(-1), d2 = d1 - d1(-1), d3 = d2 - d2(-1) is
+  // q - 3 q(-1) + 3 q(-2) - q(-3).
   std::array<double, 3> j{};
-  const Eigen::Vector3d& q1 = q_[head_];
-  const Eigen::Vector3d& q2 = q_[(head_ + 2) % 3];
-  const Eigen::Vector3d& q3 = q_[(head_ + 1) % 3];
   const double dt = r.t - last_t_;
-  if (q_count_ == 3 && dt > 0) {
-    const double scale = 1 / (dt * dt * dt);
-    for (int k = 0; k < 3; ++k)
-      j[static_cast<std::size_t>(k)] =
-          std::fabs(r.joints(k) - 3 * q1(k) + 3 * q2(k) - q3(k)) * scale;
+  const double scale = dt > 0 ? 1 / (dt * dt * dt) : 0;
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t u = static_cast<std::size_t>(k);
+    const double d1 = r.joints(k) - q_[u], d2 = d1 - d1_[u];
+    if (q_count_ == 3) j[u] = std::fabs(d2 - d2_[u]) * scale;
+    q_[u] = r.joints(k), d1_[u] = d1, d2_[u] = d2;
   }
-  head_ = (head_ + 1) % 3;
-  q_[head_] = r.joints;
   if (q_count_ < 3) ++q_count_;
   return j;
 }

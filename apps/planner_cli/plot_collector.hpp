@@ -108,13 +108,14 @@ class PlotCollector {
   double speed_step_ = 1;        // speed change that keeps a trace point [mm/s]
   long shown_layer_ = -1;
   double shown_z_ = 0;
-  bool run_selected_ = false;           // a tick of the current run was selected
-  bool last_selected_ = false;          // the tick before was selected
-  bool over_before_ = false;            // the tick before was above the limit
-  std::array<Eigen::Vector3d, 3> q_{};  // joints of the last three ticks, a ring [mm]
-  std::size_t head_ = 0;                // q_[head_] is the newest
-  std::size_t q_count_ = 0;             // of them valid [count]
-  double last_t_ = 0;                   // [s]
+  bool run_selected_ = false;   // a tick of the current run was selected
+  bool last_selected_ = false;  // the tick before was selected
+  bool over_before_ = false;    // the tick before was above the limit
+  std::array<double, 3> q_{};   // joints of the tick before [mm]
+  std::array<double, 3> d1_{};  // their first and second differences [mm]
+  std::array<double, 3> d2_{};
+  std::size_t q_count_ = 0;  // ticks behind d2_, up to 3 [count]
+  double last_t_ = 0;        // [s]
 };
 
 }  // namespace steadyfeed::cli

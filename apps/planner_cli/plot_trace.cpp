@@ -55,7 +55,9 @@ void Trace::add_slow(const TracePoint& p, double speed_step) {
     return;
   }
   if (!same_style(style_, p, speed_step)) {
-    if (has_pending_) keep(pending_);
+    // A style run shorter than the tolerance is drawn in the next one's style: so the points
+    // kept are bounded by the path's length over the tolerance, however often styles change.
+    if (has_pending_ && far_from_anchor(pending_)) keep(pending_);
     style_ = p;
     fits(p);
   } else if (has_pending_ && !fits(p)) {
@@ -73,8 +75,15 @@ void Trace::finish() {
   has_pending_ = false;
 }
 
+bool Trace::far_from_anchor(const TracePoint& p) const {
+  const TracePoint& a = points_.back();
+  const double dx = p.x - a.x, dy = p.y - a.y;
+  return dx * dx + dy * dy > tol_ * tol_;
+}
+
 void Trace::thin() {
-  while (points_.size() > capacity_ / 2) {
+  // Each pass doubles the tolerance; 64 passes reach any float range.
+  for (int pass = 0; pass < 64 && points_.size() > capacity_ / 2; ++pass) {
     tol_ *= 2;
     std::vector<TracePoint> old;
     old.swap(points_);

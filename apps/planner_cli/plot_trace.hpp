@@ -60,6 +60,8 @@ class Trace {
     return dx * dx + dy * dy < tol_ * tol_;
   }
   void add_slow(const TracePoint& p, double speed_step);
+  // p is farther than the tolerance from the last kept point.
+  bool far_from_anchor(const TracePoint& p) const;
   void thin();
 
   std::size_t capacity_;
