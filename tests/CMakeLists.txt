@@ -34,7 +34,7 @@ steadyfeed_add_test(test_setpoint_writer SOURCES io/test_setpoint_writer.cpp io/
 if(TARGET planner_cli)
   find_package(nlohmann_json 3 REQUIRED)
   find_package(ZLIB REQUIRED)
-  steadyfeed_add_test(test_cli SOURCES cli/test_cli.cpp LIBS nlohmann_json::nlohmann_json ZLIB::ZLIB)
+  steadyfeed_add_test(test_cli SOURCES cli/test_cli.cpp cli/test_plot.cpp LIBS nlohmann_json::nlohmann_json ZLIB::ZLIB)
   target_compile_definitions(test_cli PRIVATE PLANNER_CLI="$<TARGET_FILE:planner_cli>")
   add_dependencies(test_cli planner_cli)
   steadyfeed_add_test(test_machine_cli SOURCES cli/test_machine_cli.cpp

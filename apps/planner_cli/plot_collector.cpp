@@ -101,7 +101,10 @@ void PlotCollector::count_over_limit(const TickRecord& r, double x, double y) {
 
 void PlotCollector::add_mark(PlotMark mark) {
   marks_.push_back(std::move(mark));
-  if (marks_.size() <= 4 * max_marks) return;
+  if (marks_.size() > 4 * max_marks) prune_marks();
+}
+
+void PlotCollector::prune_marks() {
   // Keep the deepest dips and the longest limit streaks, max_marks of each.
   const auto kind_then_depth = [](const PlotMark& a, const PlotMark& b) {
     return a.limit != b.limit ? a.limit < b.limit : a.depth > b.depth;
@@ -109,20 +112,32 @@ void PlotCollector::add_mark(PlotMark mark) {
   std::sort(marks_.begin(), marks_.end(), kind_then_depth);
   std::vector<PlotMark> kept;
   std::size_t dips = 0, limits = 0;
-  for (PlotMark& m : marks_)
-    if ((m.limit ? limits++ : dips++) < max_marks) kept.push_back(std::move(m));
+  for (PlotMark& m : marks_) {
+    if ((m.limit ? limits++ : dips++) >= max_marks) continue;
+    if (!m.limit && dips == max_marks) dip_floor_ = m.depth;
+    kept.push_back(std::move(m));
+  }
   marks_.swap(kept);
 }
 
 void PlotCollector::on_run(const RunStats& stats) {
+  // The panel draws no detail finer than output_tolerance pixels of the extruded box, which only
+  // grows: the trace needs none either.
+  if (has_extruded_) {
+    const Eigen::Vector2d span = hi_ - lo_;
+    trace_.raise_tolerance(0.7 * output_tolerance *
+                           std::max(span.x() / path_width, span.y() / path_height));
+  }
   if (run_selected_) {
     const std::string lines = stats.first_line == stats.last_line
                                   ? fmt::format("line {}", stats.first_line)
                                   : fmt::format("lines {}-{}", stats.first_line, stats.last_line);
     for (const SpeedDip& d : stats.dips) {
+      const double depth = d.requested > 0 ? 1 - d.speed / d.requested : 0;
+      if (depth <= dip_floor_) continue;  // would not be kept
       const Eigen::Vector2d p = project(d.position);
       const std::string joint = d.joint >= 0 ? fmt::format(" (joint {})", d.joint + 1) : "";
-      add_mark({p.x(), p.y(), d.requested > 0 ? 1 - d.speed / d.requested : 0, false,
+      add_mark({p.x(), p.y(), depth, false,
                 fmt::format("line {}: {:.1f} of {:.1f} mm/s, {}{} binds", d.line, d.speed,
                             d.requested, d.limit, joint)});
     }

@@ -47,7 +47,9 @@ class PlotCollector {
   static constexpr double clip_factor = 2.2;          // acceleration axis, x the limit [-]
   static constexpr std::size_t trace_points = 60000;  // path budget [count]
   static constexpr std::size_t time_buckets = 4096;   // time series budget [count]
-  static constexpr std::size_t max_marks = 400;       // of each kind [count]
+  static constexpr std::size_t max_marks = 150;       // of each kind [count]
+  static constexpr double path_width = 860, path_height = 600;  // path panel plot area [px]
+  static constexpr double output_tolerance = 0.35;  // chord tolerance of the drawn path [px]
 
   // One tick of the stream.
   void add(const TickRecord& r);
@@ -88,6 +90,8 @@ class PlotCollector {
   Eigen::Vector2d project(const Eigen::Vector3d& p) const;
   std::array<double, 3> jerk(const TickRecord& r);
   void add_mark(PlotMark mark);
+  // Keeps the deepest max_marks dips and the longest max_marks limit streaks.
+  void prune_marks();
   // A tick above the acceleration limit: counted, and marked at the start of a streak.
   void count_over_limit(const TickRecord& r, double x, double y);
 
@@ -98,6 +102,7 @@ class PlotCollector {
   SpeedHistogram histogram_;
   LayerTracker layers_;
   std::vector<PlotMark> marks_;
+  double dip_floor_ = -1;            // dips this shallow or shallower are no longer kept [-]
   std::vector<PlotMark> run_marks_;  // limit marks of the current run, lines filled by on_run
   bool has_extruded_ = false;        // lo_ and hi_ hold a point
   Eigen::Vector2d lo_{1, 1}, hi_{0, 0}, all_lo_{1, 1}, all_hi_{0, 0};

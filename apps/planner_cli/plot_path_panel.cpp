@@ -13,9 +13,6 @@ namespace steadyfeed::cli {
 
 namespace {
 
-constexpr double panel_height = 600;       // [px]
-constexpr double output_tolerance = 0.35;  // chord tolerance of the drawn path [px]
-
 // Data [mm] to pixels with equal scales, the extruded box centred.
 struct PathFrame {
   svg::Axis x, y;
@@ -40,7 +37,7 @@ PathFrame fit(const PlotCollector& c, const svg::Box& b) {
 // The trace again at the output tolerance: no detail finer than a third of a pixel.
 std::vector<TracePoint> output_points(const PlotCollector& c, double scale) {
   const std::vector<TracePoint>& in = c.trace().points();
-  const double tol = output_tolerance / scale;
+  const double tol = PlotCollector::output_tolerance / scale;
   if (tol <= c.trace().tolerance()) return in;
   Trace t(in.size() + 1, tol);
   const double step = std::max(1.0, 0.05 * c.peak_speed());
@@ -141,7 +138,7 @@ void draw_legend(std::string& svg, double y, double v_max) {
 }  // namespace
 
 double draw_path_panel(std::string& svg, const PlotCollector& c, double top) {
-  const svg::Box b = svg::panel_box(top, panel_height);
+  const svg::Box b = svg::panel_box(top, PlotCollector::path_height);
   const PathFrame f = fit(c, b);
   const bool xz = c.selection().view == PlotView::xz;
   svg::frame(svg, b,

@@ -37,8 +37,9 @@ class LayerTracker {
  public:
   // One tick; returns the index of its layer (-1 before the first extrusion) [-].
   long add(const TickRecord& r) noexcept {
-    if (r.kind == RunKind::extrusion && r.speed > 0 &&
-        (index_ < 0 || std::abs(r.position.z() - z_) > 1e-6)) {
+    // Every tick of an extrusion run counts, its first (at rest, where the travel before it
+    // ended) too: that one is already at the new layer's z.
+    if (r.kind == RunKind::extrusion && (index_ < 0 || std::abs(r.position.z() - z_) > 1e-6)) {
       ++index_;
       z_ = r.position.z();
     }

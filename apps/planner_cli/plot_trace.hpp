@@ -44,6 +44,10 @@ class Trace {
   const std::vector<TracePoint>& points() const noexcept { return points_; }
   // The chord tolerance in force [mm].
   double tolerance() const noexcept { return tol_; }
+  // Raises the tolerance to `tol` [mm] if it is lower (the sleeve in force starts anew).
+  void raise_tolerance(double tol) noexcept {
+    if (tol > tol_) tol_ = tol, sleeve_.open = false;
+  }
 
  private:
   struct Sleeve {
