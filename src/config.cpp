@@ -441,7 +441,8 @@ const std::vector<Entry>& entries() {
                                        [](auto& c) -> auto& { return c.planner.path.blend.shape; },
                                        {{"parabola", BlendShape::parabola},
                                         {"rational", BlendShape::rational},
-                                        {"circular", BlendShape::circular}}));
+                                        {"circular", BlendShape::circular},
+                                        {"g2", BlendShape::g2}}));
     t.push_back(blend_size_entry("planner.blend.delta", BlendSizing::delta));
     t.push_back(blend_size_entry("planner.blend.tolerance", BlendSizing::tolerance));
     t.push_back(number_entry(

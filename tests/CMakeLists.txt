@@ -23,6 +23,7 @@ steadyfeed_add_test(test_config SOURCES io/test_config.cpp LIBS yaml-cpp)
 steadyfeed_add_test(test_machine_import SOURCES io/test_machine_import.cpp)
 steadyfeed_add_test(test_path SOURCES plan/test_path_builder.cpp core/test_huge_pages.cpp)
 steadyfeed_add_test(test_stepper SOURCES core/test_stepper.cpp)
+steadyfeed_add_test(test_g2_blend SOURCES core/test_g2_blend.cpp)
 steadyfeed_add_test(test_interpolator SOURCES core/test_interpolator.cpp
                                        support/counting_allocator.cpp)
 steadyfeed_add_test(test_degenerate SOURCES plan/test_degenerate.cpp)

@@ -72,6 +72,19 @@ inline long double segment_distance(const Segment<double>& seg, long double a, l
     }
     return (b - a) * std::sqrt(len2);
   }
+  if (seg.kind == SegmentKind::g2) {
+    // The five control points as documented: p0, p1 + 0.6 (p0 - p1), p1, p1 + 0.6 (p2 - p1), p2.
+    RefPolygon quartic(5, RefPoint(3));
+    for (int d = 0; d < 3; ++d) {
+      const long double v = seg.p1(d), e0 = seg.p0(d) - v, e2 = seg.p2(d) - v;
+      quartic[0][d] = v + e0;
+      quartic[1][d] = v + 0.6L * e0;
+      quartic[2][d] = v;
+      quartic[3][d] = v + 0.6L * e2;
+      quartic[4][d] = v + e2;
+    }
+    return integrate_speed([&](long double t) { return bezier_speed(quartic, t); }, a, b);
+  }
   RefPolygon poly(3, RefPoint(3));
   for (int d = 0; d < 3; ++d) {
     poly[0][d] = seg.p0(d);

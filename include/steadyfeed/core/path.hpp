@@ -82,6 +82,12 @@ class BasicPath {
         segment.length = tables_.back().total();
         break;
       }
+      case SegmentKind::g2: {
+        tables_.emplace_back(segment.local_g2());
+        segment.table = static_cast<std::int32_t>(tables_.size() - 1);
+        segment.length = tables_.back().total();
+        break;
+      }
     }
     length_ += segment.length;
     segments_.push_back(segment);
@@ -89,7 +95,7 @@ class BasicPath {
   }
 
   // Makes room for `segments` segments, of which `parabolas` parabolic and `rationals` rational
-  // blends, and `corners` corner records, so that building allocates once. Planning time.
+  // or G2 blends, and `corners` corner records, so that building allocates once. Planning time.
   void reserve(std::size_t segments, std::size_t parabolas, std::size_t rationals,
                std::size_t corners) {
     segments_.reserve(segments);
@@ -130,6 +136,8 @@ class BasicPath {
         return u * seg.length;
       case SegmentKind::parabola:
         return parabolas_[static_cast<std::size_t>(seg.table)](u);
+      case SegmentKind::g2:
+        return tables_[static_cast<std::size_t>(seg.table)].at(seg.local_g2(), u);
       case SegmentKind::rational:
       default:
         return tables_[static_cast<std::size_t>(seg.table)].at(seg.local_rational(), u);
@@ -156,6 +164,8 @@ class BasicPath {
         return seg.length;
       case SegmentKind::parabola:
         return parabolas_[static_cast<std::size_t>(seg.table)].speed(u);
+      case SegmentKind::g2:
+        return seg.local_g2().speed(u);
       case SegmentKind::rational:
       default:
         return seg.jet(u).first.norm();
@@ -298,7 +308,7 @@ class BasicPath {
 
   // On huge pages once large (HugePageAllocator): long runs are built with far fewer faults.
   PathArray<Segment<Scalar>> segments_;
-  PathArray<ArcLengthTable<Scalar, table_panels>> tables_;  // rational blends
+  PathArray<ArcLengthTable<Scalar, table_panels>> tables_;  // rational and G2 blends
   PathArray<QuadraticArcLength<3, Scalar>> parabolas_;      // parabolic blends
   PathArray<ArcLengthInverse<Scalar>> inverses_;            // the u(s) that were fitted
   PathArray<CornerReport> corners_;

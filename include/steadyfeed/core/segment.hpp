@@ -1,5 +1,5 @@
 #pragma once
-// One piece of a smoothed path: a straight line, a parabolic blend or a rational blend, stored by
+// One piece of a smoothed path: a straight line or a parabolic, rational or G2 blend, stored by
 // value in a small tagged struct so that a path is one contiguous array walked without virtual
 // dispatch.
 
@@ -9,6 +9,7 @@
 
 #include "steadyfeed/core/arc_length.hpp"
 #include "steadyfeed/core/bezier.hpp"
+#include "steadyfeed/core/g2_blend.hpp"
 #include "steadyfeed/core/rational_bezier.hpp"
 
 namespace steadyfeed {
@@ -18,6 +19,8 @@ enum class SegmentKind : std::uint8_t {
   line,      // straight from p0 to p2 (p1 is the midpoint, unused)
   parabola,  // quadratic Bezier p0, p1, p2 (the paper's blend)
   rational,  // rational quadratic p0, p1, p2 with weights 1, weight, 1
+  g2,        // quartic p0, p1 + g2_inner e0, p1, p1 + g2_inner e2, p2 (G2Blend): no curvature
+             // step at either end
 };
 
 // A segment's position and derivatives with respect to its own parameter u in [0, 1].
@@ -62,7 +65,8 @@ struct Segment {
     return s;
   }
 
-  // A blend at `vertex` from vertex + e0 to vertex + e2, parabolic or rational with weight w.
+  // A blend at `vertex` from vertex + e0 to vertex + e2, parabolic, rational with weight w, or
+  // G2 (w unused).
   static Segment blend(SegmentKind kind, const Vector& vertex, const Vector& e0, const Vector& e2,
                        Scalar w) noexcept {
     Segment s;
@@ -84,6 +88,10 @@ struct Segment {
         const auto j = local.jet(u);
         return {p1 + j.point, j.first, j.second};
       }
+      case SegmentKind::g2: {
+        const auto j = local_g2().jet(u);
+        return {p1 + j.point, j.first, j.second};
+      }
       case SegmentKind::rational:
       default: {
         const auto j = local_rational().jet(u);
@@ -94,8 +102,9 @@ struct Segment {
 
   // Third derivative d3 point / du3 at u [mm], from `j` = jet(u): zero on lines and parabolas;
   // a rational blend's numerator and denominator W(u) = (1 - u)^2 + 2 weight u (1 - u) + u^2
-  // are quadratics, so there b''' = -3 (W' b'' + W'' b') / W.
+  // are quadratics, so there b''' = -3 (W' b'' + W'' b') / W; a G2 blend's from its weights.
   Vector third_derivative(Scalar u, const SegmentJet<Scalar>& j) const noexcept {
+    if (kind == SegmentKind::g2) return local_g2().third_derivative(u);
     if (kind != SegmentKind::rational) return Vector::Zero();
     const Scalar v = Scalar(1) - u;
     const Scalar w = v * v + Scalar(2) * weight * u * v + u * u;
@@ -118,6 +127,10 @@ struct Segment {
     typename RationalQuadratic<3, Scalar>::ControlPoints p;
     p = local.control_points();
     return RationalQuadratic<3, Scalar>(p, Eigen::Matrix<Scalar, 3, 1>(1, weight, 1));
+  }
+  // The G2 blend relative to its vertex, legs e0 and e2.
+  G2Blend<3, Scalar> local_g2() const noexcept {
+    return G2Blend<3, Scalar>(local.control_point(0), local.control_point(2));
   }
   // The parabolic blend in path coordinates (for reporting and tests).
   QuadraticBezier<3, Scalar> as_parabola() const noexcept {

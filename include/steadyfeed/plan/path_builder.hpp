@@ -21,6 +21,7 @@ enum class BlendShape : std::uint8_t {
   parabola,  // quadratic Bezier, the paper's default
   rational,  // rational quadratic with a chosen middle weight (large hugs the corner)
   circular,  // rational quadratic with weight cos(theta/2): an exact circular arc
+  g2,        // quartic with zero curvature at both ends (G2Blend): no acceleration step
 };
 
 // How the blend size is given.
@@ -94,6 +95,7 @@ inline double blend_deviation(double delta, double theta, double w) {
 inline double blend_weight(const BlendSettings& b, double theta) {
   switch (b.shape) {
     case BlendShape::parabola:
+    case BlendShape::g2:  // no weight: 1 in its corner report
       return 1.0;
     case BlendShape::circular:
       return std::cos(theta / 2);
@@ -103,9 +105,11 @@ inline double blend_weight(const BlendSettings& b, double theta) {
   }
 }
 
-// Largest curvature of a blend: closed forms for parabola and arc, dense sampling otherwise.
+// Largest curvature of a blend: closed forms for parabola, arc and G2 blend, dense sampling
+// otherwise.
 inline double blend_peak_curvature(const Segment<double>& seg, double delta, double theta,
                                    BlendShape shape) {
+  if (shape == BlendShape::g2) return g2_peak_curvature(delta, theta);
   if (shape != BlendShape::rational) {
     // tan(theta / 2) / cos(theta / 2) as sin / cos^2: one sincos call instead of tan and cos.
     const double sin_half = std::sin(theta / 2), cos_half = std::cos(theta / 2);
@@ -136,7 +140,8 @@ inline void check_blend_settings(const BlendSettings& b, const std::string& wher
 // Builds the smoothed runs of a polyline [mm]. The blend size at vertex j is
 // delta_j = min(delta_requested_j, |edge_in|/2, |edge_out|/2), where the request is the fixed
 // delta, or for a tolerance eps the delta whose deviation is exactly eps:
-// delta = eps (1 + w) / sin(theta/2) (w = 1 parabola, cos(theta/2) circle, else the weight).
+// delta = eps (1 + w) / sin(theta/2) (w = 1 parabola, cos(theta/2) circle, else the weight),
+// or for the G2 blend delta = 8 eps / ((1 + 4 g2_inner) sin(theta/2)) (g2_delta_for_tolerance).
 // Throws Error(input) for fewer than two distinct points or a coordinate that is not finite or
 // beyond max_coordinate (naming the
 // point index), Error(config) for bad settings.
@@ -265,17 +270,21 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
     const BlendSettings& blend = *blend_of[origin[j]];
     const double w = detail::blend_weight(blend, theta);
     report.weight = w;
-    report.delta_requested = blend.sizing == BlendSizing::delta
-                                 ? blend.size
-                                 : blend.size * (1 + w) / std::sin(theta / 2);
+    const bool g2 = blend.shape == BlendShape::g2;
+    report.delta_requested = blend.sizing == BlendSizing::delta ? blend.size
+                             : g2 ? g2_delta_for_tolerance(blend.size, theta)
+                                  : blend.size * (1 + w) / std::sin(theta / 2);
     report.delta = std::min({report.delta_requested, len_in / 2, len_out / 2});
     report.capped = report.delta < report.delta_requested;
     if (report.capped) ++out.diagnostics.capped;
-    report.deviation = detail::blend_deviation(report.delta, theta, w);
+    report.deviation =
+        g2 ? g2_deviation(report.delta, theta) : detail::blend_deviation(report.delta, theta, w);
 
-    Segment<double> seg = Segment<double>::blend(
-        blend.shape == BlendShape::parabola ? SegmentKind::parabola : SegmentKind::rational, pts[j],
-        -report.delta * d_in, report.delta * d_out, w);
+    const SegmentKind kind = blend.shape == BlendShape::parabola ? SegmentKind::parabola
+                             : g2                                ? SegmentKind::g2
+                                                                 : SegmentKind::rational;
+    Segment<double> seg =
+        Segment<double>::blend(kind, pts[j], -report.delta * d_in, report.delta * d_out, w);
     add_line(seg.p0, d_in);
     report.peak_curvature = detail::blend_peak_curvature(seg, report.delta, theta, blend.shape);
     seg.corner = run.add_corner(report);
