@@ -43,7 +43,7 @@ if(TARGET planner_cli)
   target_compile_definitions(test_machine_cli PRIVATE PLANNER_CLI="$<TARGET_FILE:planner_cli>")
   add_dependencies(test_machine_cli planner_cli)
 endif()
-steadyfeed_add_test(test_feasibility SOURCES plan/test_feasibility.cpp)
+steadyfeed_add_test(test_feasibility SOURCES plan/test_feasibility.cpp plan/test_g2_feasibility.cpp)
 steadyfeed_add_test(test_realtime_alloc SOURCES core/test_realtime_alloc.cpp
                                                  support/counting_allocator.cpp)
 steadyfeed_add_test(test_kinematics SOURCES core/test_kinematics.cpp support/counting_allocator.cpp)

@@ -39,6 +39,18 @@ inline double parabola_peak_curvature(const Segment<double>& seg) {
   return m > 0 ? a.cross(c).norm() / (2 * m * m * m) : std::numeric_limits<double>::infinity();
 }
 
+// Largest curvature of G2 blend `seg` [1/mm]: g2_peak_curvature() at its size |e0| and turning
+// angle, the blend's middle (docs/math.md); infinity for unequal legs, which the builder never
+// makes and the closed form does not cover.
+inline double g2_blend_peak_curvature(const Segment<double>& seg) {
+  const Eigen::Vector3d e0 = seg.e0(), e2 = seg.e2();
+  const double delta = e0.norm();
+  if (!(std::fabs(e2.norm() - delta) <= 1e-12 * delta) || !(delta > 0))
+    return std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d d_in = -e0 / delta, d_out = e2 / e2.norm();
+  return g2_peak_curvature(delta, std::atan2(d_in.cross(d_out).norm(), d_in.dot(d_out)));
+}
+
 // A floor under sample_bound() at every sample path_samples() takes on blend i, for a machine
 // whose joints are its axes: there |J_i t| = |t_i| <= 1 and |G_i| = |k_i| <= the blend's peak
 // curvature, and the ramps pass no sample of the blend slower than at its ends (v_up grows with
@@ -46,8 +58,9 @@ inline double parabola_peak_curvature(const Segment<double>& seg) {
 inline double blend_floor(const Path& path, std::size_t i, const MachineLimits& lim, double a,
                           double ts) {
   const Segment<double>& seg = path.segment(i);
-  if (seg.kind != SegmentKind::parabola) return 0;
-  const double kappa = parabola_peak_curvature(seg);
+  if (seg.kind != SegmentKind::parabola && seg.kind != SegmentKind::g2) return 0;
+  const double kappa =
+      seg.kind == SegmentKind::g2 ? g2_blend_peak_curvature(seg) : parabola_peak_curvature(seg);
   double v = std::min({lim.max_speed, lim.max_joint_velocity,
                        std::sqrt(ratio_or_inf(lim.max_joint_acceleration, kappa)),
                        std::sqrt(ratio_or_inf(lim.max_acceleration, kappa))});
@@ -69,7 +82,8 @@ constexpr double floor_margin = 1e-9;
 // below the smallest bound, nor the first one attaining it, and is left out: most blends of a
 // slicer's program are far gentler than the sharpest corner of their run. Other machines get
 // every sample. Nothing outside the workspace goes unseen: joints that are the axes travel in a
-// box, and a parabolic blend lies in the hull of its vertex and its two ends (both sampled), so
+// box, and a parabolic or G2 blend lies in the hull of its vertex and its two ends (both
+// sampled: every control point of either lies in that triangle), so
 // a blend is left out only when its vertex is inside the box too.
 template <typename K>
 std::vector<PathSample> bound_samples(const Path& path, const K& kin, const ScanSettings& scan,
