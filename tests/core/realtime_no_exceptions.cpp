@@ -20,12 +20,15 @@ int main() {
   const double s =
       total_length(b) + total_length(r) + b.jet(0.3).second.norm() + r.jet(0.3).second.norm();
 
-  // A corner by hand: line, parabola blend, line.
+  // Corners by hand: line, parabola blend, line, G2 blend, line.
   Path path;
   const Eigen::Vector3d v(10, 0, 0), din(1, 0, 0), dout(0, 1, 0);
+  const Eigen::Vector3d w = v + 10 * dout, wout(-1, 0, 0);
   path.append(Segment<double>::line(Eigen::Vector3d::Zero(), v - din, din));
   path.append(Segment<double>::blend(SegmentKind::parabola, v, -din, dout, 1.0));
-  path.append(Segment<double>::line(v + dout, v + 10 * dout, dout));
+  path.append(Segment<double>::line(v + dout, w - dout, dout));
+  path.append(Segment<double>::blend(SegmentKind::g2, w, -dout, wout, 1.0));
+  path.append(Segment<double>::line(w + wout, w + 10 * wout, wout));
   MotionSettings motion;
   motion.speed = 20.0;          // mm/s
   motion.acceleration = 200.0;  // mm/s^2

@@ -62,6 +62,16 @@ TEST(RealTime, RationalBlendsAllocateNothing) {
   expect_run_allocates_nothing(set.runs.at(0), StepperMode::taylor);
 }
 
+TEST(RealTime, G2BlendsAllocateNothing) {
+  PathSettings settings;
+  settings.blend = {BlendShape::g2, BlendSizing::tolerance, 0.02, 1.0};
+  for (const auto& pts : {fx::polygon_circle(36, 20.0), fx::zigzag(12, 90.0, 5.0)}) {
+    const PathSet set = build_paths(pts, settings);
+    expect_run_allocates_nothing(set.runs.at(0), StepperMode::exact);
+    expect_run_allocates_nothing(set.runs.at(0), StepperMode::taylor);
+  }
+}
+
 // Steps `planned` on `path` in both modes, checking that no tick allocates.
 void expect_profile_allocates_nothing(const Path& path, const PlannedProfile& planned) {
   for (StepperMode mode : {StepperMode::exact, StepperMode::taylor}) {
