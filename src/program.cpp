@@ -766,6 +766,27 @@ class RippleMeter {
   double prev_arc_ = 0;  // path arc length at the previous setpoint, when have_prev_arc_ [mm]
 };
 
+// Peak joint jerk over cruise ticks (RunStats::peak_joint_jerk): the last four joint positions
+// and how many tick pairs in a row were cruise pairs.
+class JerkMeter {
+ public:
+  // Adds the joint positions q [mm] of a setpoint, `cruise` when its pair with the previous
+  // setpoint is a cruise pair, and raises `peak` [mm/s^3] with the window it completes.
+  void add(const Eigen::Vector3d& q, bool cruise, double period, Eigen::Vector3d& peak) {
+    cruise_pairs_ = cruise ? cruise_pairs_ + 1 : 0;
+    for (int i = 0; i < 3; ++i) q_[i] = q_[i + 1];
+    q_[3] = q;
+    if (cruise_pairs_ < 3) return;
+    const Eigen::Vector3d third = q_[3] - 3 * q_[2] + 3 * q_[1] - q_[0];
+    peak = peak.cwiseMax(third.cwiseAbs() / (period * period * period));
+  }
+
+ private:
+  Eigen::Vector3d q_[4] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                           Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  int cruise_pairs_ = 0;
+};
+
 }  // namespace
 
 template <typename K>
@@ -784,6 +805,7 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
   const TickLimits limits{tick_speed_limit(machine_) * (1 + 1e-9),
                           tick_acceleration_limit(machine_) * (1 + 1e-9)};
   RippleMeter ripple;
+  JerkMeter jerk;
   std::size_t stretch = 0;
   TickOutput out;
   const Setpoint& sp = out.tool;
@@ -823,6 +845,8 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
       if (sp.speed >= asked * (1 - 1e-6)) stats.at_feed_length += sp.s - prev.s;
       record.requested_speed = asked;
     }
+    jerk.add(out.joints.position, cruise_v > 0, settings_.motion.servo_period,
+             stats.peak_joint_jerk);
     const double r = ripple.measure(path, prev, sp, cruise_v, settings_.motion.servo_period);
     if (r >= 0) {
       stats.ripple = std::max(stats.ripple, r);

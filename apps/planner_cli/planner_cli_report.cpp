@@ -19,6 +19,7 @@ void CliSink::on_run(const RunStats& stats) {
   max_deviation_ = std::max(max_deviation_, stats.max_deviation);
   peak_qd_ = peak_qd_.cwiseMax(stats.peak_joint_velocity);
   peak_qdd_ = peak_qdd_.cwiseMax(stats.peak_joint_acceleration);
+  peak_jerk_ = peak_jerk_.cwiseMax(stats.peak_joint_jerk);
   if (keep_runs_) runs_.push_back(stats);
 }
 
@@ -69,6 +70,7 @@ nlohmann::json run_json(const RunStats& r) {
   j["exact_stops"] = r.stops;
   j["peak_joint_velocity_mm_s"] = vec(r.peak_joint_velocity);
   j["peak_joint_acceleration_mm_s2"] = vec(r.peak_joint_acceleration);
+  j["peak_joint_jerk_mm_s3"] = vec(r.peak_joint_jerk);  // cruise ticks, see RunStats
   j["peak_joint_velocity_time_s"] = r.peak_velocity_time;
   j["peak_joint_acceleration_time_s"] = r.peak_acceleration_time;
   j["limit_exceeded_ticks"] = r.limit_exceeded_ticks;
@@ -145,7 +147,8 @@ void write_report(const std::string& path, const ReportInputs& inputs, const Con
       {"max_ripple", sink.max_ripple()},
       {"max_deviation_mm", sink.max_deviation()},
       {"peak_joint_velocity_mm_s", vec(sink.peak_joint_velocity())},
-      {"peak_joint_acceleration_mm_s2", vec(sink.peak_joint_acceleration())}};
+      {"peak_joint_acceleration_mm_s2", vec(sink.peak_joint_acceleration())},
+      {"peak_joint_jerk_mm_s3", vec(sink.peak_joint_jerk())}};
   if (inputs.gcode) {
     const GcodeSummary& g = *inputs.gcode;
     report["gcode"] = {{"lines", g.lines},

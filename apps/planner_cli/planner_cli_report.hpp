@@ -48,6 +48,8 @@ class CliSink final : public TickSink {
   // Peaks over the program [mm/s], [mm/s^2].
   const Eigen::Vector3d& peak_joint_velocity() const noexcept { return peak_qd_; }
   const Eigen::Vector3d& peak_joint_acceleration() const noexcept { return peak_qdd_; }
+  // Largest RunStats::peak_joint_jerk over the runs, per joint [mm/s^3].
+  const Eigen::Vector3d& peak_joint_jerk() const noexcept { return peak_jerk_; }
 
  private:
   TickSink* writer_;
@@ -59,6 +61,7 @@ class CliSink final : public TickSink {
   std::size_t warning_count_ = 0;
   double max_ripple_ = 0, max_deviation_ = 0;
   Eigen::Vector3d peak_qd_ = Eigen::Vector3d::Zero(), peak_qdd_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d peak_jerk_ = Eigen::Vector3d::Zero();
 };
 
 // What the report describes besides the sink's collections.

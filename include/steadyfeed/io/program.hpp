@@ -154,6 +154,11 @@ struct RunStats {
   std::size_t stops = 0;           // exact stops: near-reversals and slow corners [count]
   Eigen::Vector3d peak_joint_velocity = Eigen::Vector3d::Zero();      // max |qd_i| [mm/s]
   Eigen::Vector3d peak_joint_acceleration = Eigen::Vector3d::Zero();  // max |qdd_i| [mm/s^2]
+  // Largest third difference of each joint's positions over four setpoints joined by three
+  // cruise tick pairs, |q_k - 3 q_k-1 + 3 q_k-2 - q_k-3| / Ts^3 [mm/s^3]: cruise ticks only, as
+  // the trapezoid's own acceleration steps where its ramps meet the cruise by design; on a
+  // Cartesian machine the joints are x, y, z.
+  Eigen::Vector3d peak_joint_jerk = Eigen::Vector3d::Zero();
   double peak_velocity_time = 0;           // time of the largest |qd| [s]
   double peak_acceleration_time = 0;       // time of the largest |qdd| [s]
   std::uint64_t limit_exceeded_ticks = 0;  // ticks above a joint limit [count]
