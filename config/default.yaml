@@ -108,8 +108,9 @@ planner:
   merge_distance: 1e-9
   # Corner blending.
   blend:
-    # Corner blend curve [-]: parabola (quadratic Bezier), rational (rational quadratic Bezier)
-    # or circular (arc tangent to both edges).
+    # Corner blend curve [-]: parabola (quadratic Bezier), rational (rational quadratic Bezier),
+    # circular (arc tangent to both edges) or g2 (quartic with zero curvature at both ends: no
+    # acceleration step where it meets the lines).
     shape: parabola
     # Size of each blend, give one of the two (setting one clears the other):
     #   delta: distance from the corner along each edge where the blend starts [mm], > 0;
