@@ -175,15 +175,17 @@ TEST(G2Blend, BuilderCapsCollinearReversalAndReport) {
   EXPECT_EQ(back.runs.size(), 2u);
 }
 
-TEST(G2Blend, ArcLengthMatchesQuadrature) {
+TEST(G2Blend, ArcLengthAndItsFittedInverseMatchQuadrature) {
   for (double deg : {3.0, 20.0, 90.0, 160.0, 175.0}) {
     const Corner c = corner(deg * M_PI / 180, 0.7);
     Path path;
     path.append(Segment<double>::blend(SegmentKind::g2, Eigen::Vector3d(5, 6, 7), -c.delta * c.d_in,
                                        c.delta * c.d_out, 1.0));
     const auto poly = control_polygon(-c.delta * c.d_in, c.delta * c.d_out);
-    for (int k = 0; k <= 16; ++k) {
-      const double u = k / 16.0;
+    // Corners up to about 100 degrees answer from the fitted pieces, sharper ones by Newton.
+    EXPECT_EQ(path.has_inverse(0), deg <= 90) << deg;
+    for (int k = 0; k <= 64; ++k) {
+      const double u = k / 64.0;
       const long double s = ref::bezier_length(poly, u);
       EXPECT_NEAR(path.arc_length(0, u), static_cast<double>(s), 1e-13) << deg << " " << u;
       // And back: u from s, whatever the guess.

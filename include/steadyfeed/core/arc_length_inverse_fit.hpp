@@ -95,7 +95,56 @@ class ArcLengthInverseFitter {
     return std::max(3, static_cast<int>(n));
   }
 
+  // Fits u(s) on one piece of a blend, s in [0, length] from the piece's start [mm], from
+  // `u_at(s)`, the blend's parameter there (a Newton solve: planning time), and checks it with
+  // `arc(u)`, the arc length from the piece's start to u [mm], at points between the nodes and
+  // at both ends, and its rate with `speed(u)` = |b'(u)| [mm]: the fewest of 8, 10, ..,
+  // max_terms terms that meet the tolerance, or no fit (valid() false). For curves whose u(s)
+  // needs more terms than max_terms in one piece (the G2 blend, BasicPath::g2_fit_pieces).
+  template <typename Solve, typename Arc, typename Speed>
+  static Inverse fit_piece(Scalar length, const Solve& u_at, const Arc& arc, const Speed& speed) {
+    if (!(length > Scalar(0)) || !std::isfinite(static_cast<double>(length))) return Inverse{};
+    for (int terms = 8; terms <= max_terms; terms += 2) {
+      const Work& x = chebyshev_points(terms);
+      Work u{};
+      for (int j = 0; j < terms; ++j)
+        u[j] = static_cast<double>(u_at(static_cast<Scalar>((x[j] + 1) / 2) * length));
+      const Work coef = interpolate(u, terms);
+      Inverse out;
+      out.scale_ = Scalar(2) / length;
+      for (int i = 0; i < max_terms; ++i) out.coef_[i] = static_cast<Scalar>(coef[i]);
+      if (!piece_meets_tolerance(length, arc, speed, out)) continue;
+      out.terms_ = terms;
+      return out;
+    }
+    return Inverse{};
+  }
+
  private:
+  // fit_piece()'s check: |arc(u(s)) - s| at 2 max_terms + 1 arc lengths clustered towards the
+  // piece's ends (where the interpolation error is largest), ends included; sets has_rate_
+  // where du/ds |b'| is within rate_tolerance of 1 at both ends.
+  template <typename Arc, typename Speed>
+  static bool piece_meets_tolerance(Scalar length, const Arc& arc, const Speed& speed,
+                                    Inverse& out) {
+    const Scalar tolerance = Scalar(Inverse::tolerance_eps) *
+                             std::numeric_limits<Scalar>::epsilon() * std::max(length, Scalar(1));
+    constexpr int checks = 2 * max_terms + 1;
+    const double pi = std::acos(-1.0);
+    for (int k = 0; k <= checks; ++k) {
+      const Scalar s = static_cast<Scalar>((1 - std::cos(pi * k / checks)) / 2) * length;
+      if (!(std::fabs(arc(out(s)) - s) <= tolerance)) return false;
+    }
+    bool rate_ok = true;
+    for (const Scalar s : {Scalar(0), length}) {
+      const auto r = out.with_rate(s);
+      const double rate = static_cast<double>(r.du_ds) * static_cast<double>(speed(r.u));
+      rate_ok = rate_ok && std::fabs(rate - 1) <= Inverse::rate_tolerance;
+    }
+    out.has_rate_ = rate_ok;
+    return true;
+  }
+
   // Planning-time scratch: coefficients or samples, with room for the s(t) polynomial.
   using Work = std::array<double, max_terms + 1>;
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -49,6 +50,10 @@ class BasicPath {
   static constexpr int max_newton_steps = 12;
   // Segments a cursor scans linearly before it switches to binary search.
   static constexpr std::size_t linear_scan = 8;
+  // Fitted pieces of u(s) per G2 blend, each an eighth of its length: the first half is
+  // fitted and the second mirrors it, u(s) = 1 - u(length - s). One 16-term polynomial over
+  // the whole blend stops at 1e-8 mm; eighths reach rounding up to about 100 degrees.
+  static constexpr int g2_fit_pieces = 4;
 
   // A position on the path.
   struct Location {
@@ -92,15 +97,17 @@ class BasicPath {
     length_ += segment.length;
     segments_.push_back(segment);
     if (segment.kind == SegmentKind::parabola) fit_inverse(segments_.size() - 1);
+    if (segment.kind == SegmentKind::g2) fit_g2_inverse(segments_.size() - 1);
   }
 
   // Makes room for `segments` segments, of which `parabolas` parabolic and `rationals` rational
-  // or G2 blends, and `corners` corner records, so that building allocates once. Planning time.
+  // or G2 blends (`g2` of them G2), and `corners` corner records, so that building allocates
+  // once. Planning time.
   void reserve(std::size_t segments, std::size_t parabolas, std::size_t rationals,
-               std::size_t corners) {
+               std::size_t corners, std::size_t g2 = 0) {
     segments_.reserve(segments);
     parabolas_.reserve(parabolas);
-    inverses_.reserve(parabolas);
+    inverses_.reserve(parabolas + g2 * static_cast<std::size_t>(g2_fit_pieces));
     tables_.reserve(rationals);
     corners_.reserve(corners);
   }
@@ -190,7 +197,7 @@ class BasicPath {
     if (s_local <= Scalar(0)) return Scalar(0);
     if (s_local >= seg.length) return Scalar(1);
     if (seg.kind == SegmentKind::line) return s_local / seg.length;
-    if (seg.inverse >= 0) return inverses_[static_cast<std::size_t>(seg.inverse)](s_local);
+    if (seg.inverse >= 0) return fitted(i, s_local).u;
     const Scalar tolerance =
         Scalar(4) * std::numeric_limits<Scalar>::epsilon() * std::max(seg.length, Scalar(1));
     Scalar lo = 0, hi = 1;
@@ -230,7 +237,24 @@ class BasicPath {
   // True when segment i answers parameter_at() from a fitted polynomial, without arc-length
   // evaluations and whatever the guess.
   bool has_inverse(std::size_t i) const noexcept { return segments_[i].inverse >= 0; }
-  // The fitted u(s) of segment i, or an empty fit (valid() false) where !has_inverse(i).
+  // u [-] and du/ds [1/mm] at arc length s_local in [0, length] from the start of segment i,
+  // which has_inverse(i), from its fitted polynomial (a G2 blend's piece, mirrored past its
+  // middle); du_ds is 0 where the fit's rate is not accurate enough (has_rate() false).
+  typename ArcLengthInverse<Scalar>::Rate fitted(std::size_t i, Scalar s_local) const noexcept {
+    const Segment<Scalar>& seg = segments_[i];
+    const auto first = static_cast<std::size_t>(seg.inverse);
+    if (seg.kind != SegmentKind::g2) return rate_of(inverses_[first], s_local);
+    const Scalar half = seg.length / Scalar(2), piece = half / Scalar(g2_fit_pieces);
+    const bool mirrored = s_local > half;
+    const Scalar s = mirrored ? seg.length - s_local : s_local;
+    const int p = std::min(static_cast<int>(s / piece), g2_fit_pieces - 1);
+    auto r = rate_of(inverses_[first + static_cast<std::size_t>(p)], s - Scalar(p) * piece);
+    if (mirrored) r.u = Scalar(1) - r.u;
+    return r;
+  }
+
+  // The fitted u(s) of segment i (a G2 blend's first piece), or an empty fit (valid() false)
+  // where !has_inverse(i).
   const ArcLengthInverse<Scalar>& inverse(std::size_t i) const noexcept {
     static constexpr ArcLengthInverse<Scalar> none{};  // constant-initialised: no guard
     const std::int32_t k = segments_[i].inverse;
@@ -304,6 +328,37 @@ class BasicPath {
     if (!inverse.valid()) return;
     inverses_.push_back(inverse);
     seg.inverse = static_cast<std::int32_t>(inverses_.size() - 1);
+  }
+
+  static typename ArcLengthInverse<Scalar>::Rate rate_of(const ArcLengthInverse<Scalar>& fit,
+                                                         Scalar s) noexcept {
+    if (fit.has_rate()) return fit.with_rate(s);
+    return {fit(s), Scalar(0)};
+  }
+
+  // Fits u(s) of G2 segment i in g2_fit_pieces pieces over its first half when its legs are
+  // equal (every blend the builder makes), so that its speed is even about u = 1/2, and every
+  // piece reaches rounding (corners up to about 100 degrees); the nodes come from the Newton
+  // solve on the segment's arc-length table, which also checks them. Planning time.
+  void fit_g2_inverse(std::size_t i) {
+    const Segment<Scalar>& seg = segments_[i];
+    const G2Blend<3, Scalar> curve = seg.local_g2();
+    const double in2 = static_cast<double>(curve.e0().squaredNorm()),
+                 out2 = static_cast<double>(curve.e2().squaredNorm());
+    if (!(std::fabs(in2 - out2) <= 8 * std::numeric_limits<double>::epsilon() * in2)) return;
+    const auto& table = tables_[static_cast<std::size_t>(seg.table)];
+    const Scalar piece = seg.length / Scalar(2 * g2_fit_pieces);
+    std::array<ArcLengthInverse<Scalar>, g2_fit_pieces> fits;
+    for (int k = 0; k < g2_fit_pieces; ++k) {
+      const Scalar s0 = Scalar(k) * piece;
+      fits[static_cast<std::size_t>(k)] = ArcLengthInverseFitter<Scalar>::fit_piece(
+          piece, [&](Scalar s) { return parameter_at(i, s0 + s, Scalar(0.5)); },
+          [&](Scalar u) { return table.at(curve, u) - s0; },
+          [&](Scalar u) { return curve.speed(u); });
+      if (!fits[static_cast<std::size_t>(k)].valid()) return;
+    }
+    segments_[i].inverse = static_cast<std::int32_t>(inverses_.size());
+    for (const auto& fit : fits) inverses_.push_back(fit);
   }
 
   // On huge pages once large (HugePageAllocator): long runs are built with far fewer faults.

@@ -201,17 +201,10 @@ class BasicStepper {
     if (seg.inverse >= 0) {
       // The ends exactly, as parameter_at() gives them; the rate there from the polynomial.
       // fitted_du_ds_ = 0 where the fit's rate is not accurate enough (every float fit).
-      const auto& inverse = path_->inverse(i);
       const Scalar inside = std::min(std::max(local, Scalar(0)), seg.length);
-      Scalar u;
-      if (inverse.has_rate()) {
-        const auto fitted = inverse.with_rate(inside);
-        u = fitted.u;
-        fitted_du_ds_ = fitted.du_ds;
-      } else {
-        u = inverse(inside);
-        fitted_du_ds_ = 0;
-      }
+      const auto fitted = path_->fitted(i, inside);
+      const Scalar u = fitted.u;
+      fitted_du_ds_ = fitted.du_ds;
       segment_ = i;
       s_in_segment_ = local;
       u_ = local <= Scalar(0) ? Scalar(0) : local >= seg.length ? Scalar(1) : u;
@@ -324,17 +317,27 @@ class BasicStepper {
     out.tangential_acceleration = st.a;
     out.s = mode_ == StepperMode::exact ? st.s : seg.start + path_->arc_length(segment_, u_);
     if (fitted_du_ds_ > Scalar(0)) {  // exact mode, on a fitted blend whose fit has_rate()
-      // A fitted blend (always a parabola) with an accurate rate r = du/ds = 1/|b'|: the
+      // A fitted blend (a parabola or a G2 blend) with an accurate rate r = du/ds = 1/|b'|: the
       // tangent needs no square root and no division, which waited on each other and were
       // the slowest part of a tick on a path of flat blends. With tangent b' r and curvature
       // vector (b'' - (b''.b') r^2 b') r^2, the acceleration is a combination of b' and b''.
-      // A fitted blend's middle control point is 0 (BasicPath fits no other): the point is
+      // A fitted parabola's middle control point is 0 (BasicPath fits no other): the point is
       // v^2 e0 + u^2 e2 about the vertex, and the derivatives the same as Bezier::jet()'s.
       const Vector e0 = seg.local.control_point(0), e2 = seg.local.control_point(2);
       const Scalar u = u_, v = Scalar(1) - u;
-      const Vector first = Scalar(2) * (u * e2 - v * e0), second = Scalar(2) * (e0 + e2);
+      Vector point, first, second;
+      if (seg.kind == SegmentKind::g2) {
+        const auto j = G2Blend<3, Scalar>(e0, e2).jet(u);
+        point = j.point;
+        first = j.first;
+        second = j.second;
+      } else {
+        point = (v * v) * e0 + (u * u) * e2;
+        first = Scalar(2) * (u * e2 - v * e0);
+        second = Scalar(2) * (e0 + e2);
+      }
       const Scalar r = fitted_du_ds_, r2 = r * r, v2r2 = st.v * st.v * r2;
-      out.position = seg.p1 + ((v * v) * e0 + (u * u) * e2);
+      out.position = seg.p1 + point;
       out.velocity = (st.v * r) * first;
       out.acceleration = (st.a * r - v2r2 * (r2 * second.dot(first))) * first + v2r2 * second;
       return;

@@ -215,13 +215,15 @@ inline PathSet build_paths(const std::vector<Eigen::Vector3d>& points,
   }
   // Room in `path` for the run that starts at vertex `from` and ends at the next stop.
   const auto reserve_run = [&](Path& path, std::size_t from) {
-    std::size_t parabolas = 0, rationals = 0, j = from + 1;
+    std::size_t parabolas = 0, rationals = 0, g2 = 0, j = from + 1;
     for (; j + 1 < pts.size() && !(turning[j] > reversal); ++j) {
       if (turning[j] < collinear) continue;
-      ++(blend_of[origin[j]]->shape == BlendShape::parabola ? parabolas : rationals);
+      const BlendShape shape = blend_of[origin[j]]->shape;
+      ++(shape == BlendShape::parabola ? parabolas : rationals);
+      if (shape == BlendShape::g2) ++g2;
     }
     const std::size_t edges = j - from;  // the run's vertices are from..j
-    path.reserve(2 * edges + 1, parabolas, rationals, edges);
+    path.reserve(2 * edges + 1, parabolas, rationals, edges, g2);
   };
 
   Path run;
