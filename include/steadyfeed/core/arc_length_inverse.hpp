@@ -40,6 +40,8 @@ class ArcLengthInverse {
   // True when with_rate()'s du/ds met rate_tolerance at both ends, so that a tick may take it
   // for 1 / |b'(u)| (never for float fits; for double, every odd fit seen and most general ones).
   bool has_rate() const noexcept { return has_rate_; }
+  // 2 / the fitted length [1/mm]: maps s in [0, length] to [-1, 1] (0 without a fit).
+  Scalar scale() const noexcept { return scale_; }
   // Number of polynomial terms used (0 without a fit).
   int terms() const noexcept { return terms_; }
   // True when the fit took the legs as equal and solved half its nodes.

@@ -244,10 +244,12 @@ class BasicPath {
     const Segment<Scalar>& seg = segments_[i];
     const auto first = static_cast<std::size_t>(seg.inverse);
     if (seg.kind != SegmentKind::g2) return rate_of(inverses_[first], s_local);
-    const Scalar half = seg.length / Scalar(2), piece = half / Scalar(g2_fit_pieces);
+    // Pieces of equal length: scale() = 2 / piece gives the index without a division.
+    const Scalar half = seg.length / Scalar(2), to_piece = inverses_[first].scale() / Scalar(2);
     const bool mirrored = s_local > half;
     const Scalar s = mirrored ? seg.length - s_local : s_local;
-    const int p = std::min(static_cast<int>(s / piece), g2_fit_pieces - 1);
+    const int p = std::min(static_cast<int>(s * to_piece), g2_fit_pieces - 1);
+    const Scalar piece = seg.length / Scalar(2 * g2_fit_pieces);
     auto r = rate_of(inverses_[first + static_cast<std::size_t>(p)], s - Scalar(p) * piece);
     if (mirrored) r.u = Scalar(1) - r.u;
     return r;
