@@ -21,3 +21,9 @@ target_compile_definitions(steadyfeed_bench PRIVATE
   STEADYFEED_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   STEADYFEED_CORPUS_DIR="${PROJECT_SOURCE_DIR}/../shared/corpus")
 steadyfeed_set_warnings(steadyfeed_bench)
+
+# Issue 20's random-corner figures (parabola against G2 blends); a plain program, run by hand:
+# see tests/benchmarks/results/2026-12-17-g2.txt.
+add_executable(steadyfeed_g2_corners g2_corners.cpp)
+target_link_libraries(steadyfeed_g2_corners PRIVATE steadyfeed::steadyfeed)
+steadyfeed_set_warnings(steadyfeed_g2_corners)

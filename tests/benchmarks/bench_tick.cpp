@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <cmath>
 #include <vector>
 
 #include "steadyfeed/plan/checks.hpp"
@@ -39,8 +40,26 @@ const Path& case_path(int which) {
   return which == 0 ? four : which == 1 ? circle : spiral;
 }
 
-void BM_tick(benchmark::State& state, int which, StepperMode mode) {
-  const Path& path = case_path(which);
+// The same cases with G2 blends at the parabola's tolerance (issue 20): its deviation
+// delta sin(theta/2) / 2 on the four-point and 72-gon corners; the spiral's delta, capped
+// like the parabola's, gives no single tolerance, so it keeps delta 0.45 mm.
+const Path& g2_case_path(int which) {
+  const auto build = [](const std::vector<Eigen::Vector3d>& pts, steadyfeed::BlendSizing sizing,
+                        double size) {
+    steadyfeed::PathSettings settings;
+    settings.blend = {steadyfeed::BlendShape::g2, sizing, size, 1.0};
+    return steadyfeed::build_paths(pts, settings).runs.at(0);
+  };
+  using steadyfeed::BlendSizing;
+  static const Path four =
+      build(steadyfeed::test::four_points(), BlendSizing::tolerance, 0.5 * std::sin(M_PI / 4));
+  static const Path circle = build(steadyfeed::test::polygon_circle(72, 20), BlendSizing::tolerance,
+                                   0.225 * std::sin(M_PI / 72));
+  static const Path spiral = build(steadyfeed::test::spiral(2000, 0.1), BlendSizing::delta, 0.45);
+  return which == 0 ? four : which == 1 ? circle : spiral;
+}
+
+void BM_tick_path(benchmark::State& state, const Path& path, StepperMode mode) {
   Stepper stepper(path, motion, mode);
   Setpoint sp;
   for (auto _ : state) {
@@ -49,6 +68,14 @@ void BM_tick(benchmark::State& state, int which, StepperMode mode) {
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
   state.counters["ticks_per_run"] = static_cast<double>(stepper.setpoint_count());
+}
+
+void BM_tick(benchmark::State& state, int which, StepperMode mode) {
+  BM_tick_path(state, case_path(which), mode);
+}
+
+void BM_tick_g2(benchmark::State& state, int which, StepperMode mode) {
+  BM_tick_path(state, g2_case_path(which), mode);
 }
 
 void BM_tick_delta(benchmark::State& state, int which) {
@@ -78,6 +105,14 @@ const bool registered = [] {
     benchmark::RegisterBenchmark(("BM_tick/taylor/" + name).c_str(), BM_tick, c,
                                  StepperMode::taylor);
     benchmark::RegisterBenchmark(("BM_tick/delta/" + name).c_str(), BM_tick_delta, c);
+  }
+  // G2 blends after all parabola cases, so that existing tables keep their rows.
+  for (int c = 0; c < 3; ++c) {
+    const std::string name = case_names[c];
+    benchmark::RegisterBenchmark(("BM_tick/exact/g2-" + name).c_str(), BM_tick_g2, c,
+                                 StepperMode::exact);
+    benchmark::RegisterBenchmark(("BM_tick/taylor/g2-" + name).c_str(), BM_tick_g2, c,
+                                 StepperMode::taylor);
   }
   return true;
 }();
