@@ -180,8 +180,9 @@ class BasicPath {
   }
 
   // Parameter u in segment i whose arc length from the segment start is `s_local` [mm], for any
-  // `guess` in [0, 1]. Flat parabolic blends answer from their fitted inverse (see
-  // ArcLengthInverse, has_inverse()); every other blend by a safeguarded Newton iteration from
+  // `guess` in [0, 1]. Flat parabolic blends and G2 blends up to about 100 degrees answer from
+  // their fitted inverse (see ArcLengthInverse, has_inverse(), fitted()); every other blend by
+  // a safeguarded Newton iteration from
   // `guess`: at most max_newton_steps steps, each kept inside a bracket of the root that is
   // bisected when the step would leave it. Each step adds the second-order (Chebyshev)
   // correction -f'' dN^2 / (2 f'), f = s(u), f' = |b'|, f'' = b'.b''/|b'|, which leaves an error

@@ -202,9 +202,20 @@ class BasicStepper {
       // The ends exactly, as parameter_at() gives them; the rate there from the polynomial.
       // fitted_du_ds_ = 0 where the fit's rate is not accurate enough (every float fit).
       const Scalar inside = std::min(std::max(local, Scalar(0)), seg.length);
-      const auto fitted = path_->fitted(i, inside);
-      const Scalar u = fitted.u;
-      fitted_du_ds_ = fitted.du_ds;
+      Scalar u;
+      if (seg.kind == SegmentKind::g2) {
+        const auto fitted = path_->fitted(i, inside);  // picks and mirrors the piece
+        u = fitted.u;
+        fitted_du_ds_ = fitted.du_ds;
+      } else if (const auto& inverse = path_->inverse(i); inverse.has_rate()) {
+        // Parabolas keep their direct path: one fit, no piece to pick.
+        const auto fitted = inverse.with_rate(inside);
+        u = fitted.u;
+        fitted_du_ds_ = fitted.du_ds;
+      } else {
+        u = inverse(inside);
+        fitted_du_ds_ = 0;
+      }
       segment_ = i;
       s_in_segment_ = local;
       u_ = local <= Scalar(0) ? Scalar(0) : local >= seg.length ? Scalar(1) : u;
