@@ -23,6 +23,7 @@ steadyfeed_add_test(test_config SOURCES io/test_config.cpp LIBS yaml-cpp)
 steadyfeed_add_test(test_machine_import SOURCES io/test_machine_import.cpp)
 steadyfeed_add_test(test_path SOURCES plan/test_path_builder.cpp core/test_huge_pages.cpp)
 steadyfeed_add_test(test_stepper SOURCES core/test_stepper.cpp)
+steadyfeed_add_test(test_g2_blend SOURCES core/test_g2_blend.cpp)
 steadyfeed_add_test(test_interpolator SOURCES core/test_interpolator.cpp
                                        support/counting_allocator.cpp)
 steadyfeed_add_test(test_degenerate SOURCES plan/test_degenerate.cpp)
@@ -46,7 +47,8 @@ steadyfeed_add_test(test_feasibility SOURCES plan/test_path_samples.cpp plan/tes
                                               plan/test_machine_limits.cpp plan/test_limit_scan.cpp
                                               plan/test_max_speed.cpp plan/test_binding_samples.cpp
                                               plan/test_speed_choice.cpp plan/test_polyline_split.cpp
-                                              plan/test_ramp_bounds.cpp)
+                                              plan/test_ramp_bounds.cpp
+                                              plan/test_g2_feasibility.cpp)
 steadyfeed_add_test(test_realtime_alloc SOURCES core/test_realtime_alloc.cpp
                                                  support/counting_allocator.cpp)
 steadyfeed_add_test(test_kinematics SOURCES core/test_kinematics.cpp support/counting_allocator.cpp)
