@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "feasibility_fixtures.hpp"
 #include "reference.hpp"
 #include "steadyfeed/core/cartesian.hpp"
 #include "steadyfeed/core/linear_delta.hpp"
@@ -24,20 +25,6 @@ using namespace steadyfeed;
 namespace ref = steadyfeed::test;
 
 constexpr double inf = std::numeric_limits<double>::infinity();
-
-// The quartic of G2 segment `seg` in path coordinates, control points as documented.
-ref::RefPolygon quartic_of(const Segment<double>& seg) {
-  ref::RefPolygon q(5, ref::RefPoint(3));
-  for (int d = 0; d < 3; ++d) {
-    const long double v = seg.p1(d), e0 = seg.p0(d) - v, e2 = seg.p2(d) - v;
-    q[0][d] = v + e0;
-    q[1][d] = v + 0.6L * e0;
-    q[2][d] = v;
-    q[3][d] = v + 0.6L * e2;
-    q[4][d] = v + e2;
-  }
-  return q;
-}
 
 // MATH section 6 at `samples` points per blend and every 0.05 mm of each line, a = 0:
 // min over points and joints of qd_max / |J t|, sqrt(qdd_max / |G|), sqrt(a_max / kappa).
@@ -63,7 +50,7 @@ double brute_force_speed(const Path& path, const K& kin, const MachineLimits& li
               Eigen::Vector3d::Zero());
       continue;
     }
-    const auto q = quartic_of(seg);
+    const auto q = ref::g2_quartic(seg);
     const long double h = 1e-5L;
     for (int j = 0; j <= samples; ++j) {
       const long double u = std::clamp(static_cast<long double>(j) / samples, h, 1 - h);
@@ -107,18 +94,11 @@ TEST(G2Feasibility, MaxConstantSpeedAgreesWithABruteForceScan) {
 
 TEST(G2Feasibility, PeakCurvatureFloorAndPrunedChoiceEqualTheFullScan) {
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> edge(0.3, 12.0), turn(2.0, 150.0), pick(0.0, 1.0);
+  std::uniform_real_distribution<double> edge(0.3, 12.0), turn(2.0, 150.0);
   const Cartesian gantry;
   const MachineLimits lim{inf, inf, 1000, 400};
   for (int trial = 0; trial < 12; ++trial) {
-    std::vector<Eigen::Vector3d> pts;
-    Eigen::Vector3d p(0, 0, 0.3);
-    double heading = 0;
-    for (int k = 0; k < 40; ++k) {
-      pts.push_back(p);
-      p += edge(rng) * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0);
-      heading += (pick(rng) < 0.5 ? -1 : 1) * turn(rng) * M_PI / 180;
-    }
+    const std::vector<Eigen::Vector3d> pts = ref::random_walk(rng, 40, edge, turn);
     const Path path = g2_path(pts, 0.05);
     for (std::size_t i = 0; i < path.size(); ++i) {
       const auto& seg = path.segment(i);

@@ -94,15 +94,8 @@ TEST(SpeedChoice, PrunedEqualsTheFullScan) {
       {inf, inf, 1000, inf}, {300, 3000, 2000, 400}, {50, 800, inf, inf}, {inf, inf, 5e4, 120}};
   std::size_t pruned = 0;
   for (int trial = 0; trial < 24; ++trial) {
-    std::vector<Eigen::Vector3d> pts;
-    Eigen::Vector3d p(0, 0, 0.3);
-    double heading = 0;
-    for (int k = 0; k < 60; ++k) {
-      pts.push_back(p);
-      p += edge(rng) * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0);
-      heading +=
-          (pick(rng) < 0.5 ? -1 : 1) * (pick(rng) < 0.1 ? sharp(rng) : gentle(rng)) * M_PI / 180;
-    }
+    const std::vector<Eigen::Vector3d> pts = fx::random_walk(
+        rng, 60, edge, [&](std::mt19937& r) { return pick(r) < 0.1 ? sharp(r) : gentle(r); });
     const Path path = fx::parabola_path(pts, 0.5);
     const MachineLimits& lim = limits[static_cast<std::size_t>(trial) % limits.size()];
     for (const double ramp : {0.0, 300.0, 1900.0}) {

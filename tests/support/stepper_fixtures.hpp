@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "reference.hpp"
-#include "steadyfeed/plan/path_builder.hpp"
 #include "steadyfeed/core/stepper.hpp"
+#include "steadyfeed/plan/path_builder.hpp"
 
 namespace steadyfeed::test {
 
@@ -59,6 +59,21 @@ inline Path parabola_path(const std::vector<Eigen::Vector3d>& pts, double delta)
   return std::move(set.runs.at(0));
 }
 
+// The control points of G2 segment `seg` in path coordinates, as documented, in long double:
+// p0, p1 + 0.6 (p0 - p1), p1, p1 + 0.6 (p2 - p1), p2.
+inline RefPolygon g2_quartic(const Segment<double>& seg) {
+  RefPolygon q(5, RefPoint(3));
+  for (int d = 0; d < 3; ++d) {
+    const long double v = seg.p1(d), e0 = seg.p0(d) - v, e2 = seg.p2(d) - v;
+    q[0][d] = v + e0;
+    q[1][d] = v + 0.6L * e0;
+    q[2][d] = v;
+    q[3][d] = v + 0.6L * e2;
+    q[4][d] = v + e2;
+  }
+  return q;
+}
+
 // Arc length of segment `seg` between parameters a < b, measured without the library's
 // arc-length code: exact for lines, long-double adaptive quadrature of the explicit speed
 // otherwise.
@@ -73,16 +88,7 @@ inline long double segment_distance(const Segment<double>& seg, long double a, l
     return (b - a) * std::sqrt(len2);
   }
   if (seg.kind == SegmentKind::g2) {
-    // The five control points as documented: p0, p1 + 0.6 (p0 - p1), p1, p1 + 0.6 (p2 - p1), p2.
-    RefPolygon quartic(5, RefPoint(3));
-    for (int d = 0; d < 3; ++d) {
-      const long double v = seg.p1(d), e0 = seg.p0(d) - v, e2 = seg.p2(d) - v;
-      quartic[0][d] = v + e0;
-      quartic[1][d] = v + 0.6L * e0;
-      quartic[2][d] = v;
-      quartic[3][d] = v + 0.6L * e2;
-      quartic[4][d] = v + e2;
-    }
+    const RefPolygon quartic = g2_quartic(seg);
     return integrate_speed([&](long double t) { return bezier_speed(quartic, t); }, a, b);
   }
   RefPolygon poly(3, RefPoint(3));
