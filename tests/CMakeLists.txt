@@ -36,6 +36,9 @@ if(TARGET planner_cli)
   find_package(nlohmann_json 3 REQUIRED)
   find_package(ZLIB REQUIRED)
   steadyfeed_add_test(test_cli SOURCES cli/test_cli.cpp cli/test_plot.cpp LIBS nlohmann_json::nlohmann_json ZLIB::ZLIB)
+  # GCC 12 reports maybe-uninitialized inside libstdc++'s std::regex compiler at -O1 with the
+  # sanitizers (a false positive in <bits/regex_automaton.h>, not in our code).
+  set_source_files_properties(cli/test_plot.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
   target_compile_definitions(test_cli PRIVATE PLANNER_CLI="$<TARGET_FILE:planner_cli>")
   add_dependencies(test_cli planner_cli)
   steadyfeed_add_test(test_machine_cli SOURCES cli/test_machine_cli.cpp
