@@ -85,6 +85,9 @@ set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
 # The core stands alone: every core header compiles by itself without exceptions or RTTI, with
 # only Eigen and the core folder on the include path (a staged copy of the tree holding nothing
 # else), so a core header that includes a planning or I/O header fails the build.
+# A build check, not a test: the sanitizer build leaves it to the release build (18 more units).
+option(STEADYFEED_CORE_ALONE_CHECK "Compile every core header alone" ON)
+if(STEADYFEED_CORE_ALONE_CHECK)
 set(core_alone_root ${CMAKE_CURRENT_BINARY_DIR}/core_alone/include)
 file(MAKE_DIRECTORY ${core_alone_root}/steadyfeed)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/steadyfeed/core ${core_alone_root}/steadyfeed/core
@@ -102,6 +105,7 @@ target_include_directories(core_headers_alone PRIVATE ${core_alone_root})
 target_link_libraries(core_headers_alone PRIVATE Eigen3::Eigen)
 target_compile_options(core_headers_alone PRIVATE -fno-exceptions -fno-rtti)
 steadyfeed_set_warnings(core_headers_alone)
+endif()
 # ... and includes none of the standard headers that bring strings, streams or exceptions.
 add_test(NAME core_headers_include_no_strings
   COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${PROJECT_SOURCE_DIR}/include/steadyfeed/core
