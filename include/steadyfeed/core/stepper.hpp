@@ -338,7 +338,7 @@ class BasicStepper {
       const Scalar u = u_, v = Scalar(1) - u;
       Vector point, first, second;
       if (seg.kind == SegmentKind::g2) {
-        const auto j = G2Blend<3, Scalar>(e0, e2).jet(u);
+        const auto j = seg.local_g2().jet(u);
         point = j.point;
         first = j.first;
         second = j.second;
