@@ -22,6 +22,12 @@ target_link_libraries(planner_cli PRIVATE steadyfeed::steadyfeed CLI11::CLI11
                                           nlohmann_json::nlohmann_json fmt::fmt)
 steadyfeed_set_warnings(planner_cli)
 
+# The examples; the sanitizer build leaves them to the release build, which runs them.
+option(STEADYFEED_BUILD_EXAMPLES "Build the examples" ON)
+if(NOT STEADYFEED_BUILD_EXAMPLES)
+  return()
+endif()
+
 # Example 1: the paper's paths, corner diagnostics and ripple (core library only).
 add_executable(example_paper examples/example_paper.cpp)
 target_link_libraries(example_paper PRIVATE steadyfeed::core)

@@ -52,6 +52,9 @@ steadyfeed_add_test(test_feasibility SOURCES plan/test_path_samples.cpp plan/tes
                                               plan/test_speed_choice.cpp plan/test_polyline_split.cpp
                                               plan/test_ramp_bounds.cpp
                                               plan/test_g2_feasibility.cpp)
+# One translation unit: the ten files share the planning headers, which dominate their compile
+# time (about 120 s each under the sanitizers when built apart).
+set_target_properties(test_feasibility PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 steadyfeed_add_test(test_realtime_alloc SOURCES core/test_realtime_alloc.cpp
                                                  support/counting_allocator.cpp)
 steadyfeed_add_test(test_kinematics SOURCES core/test_kinematics.cpp support/counting_allocator.cpp)

@@ -12,7 +12,9 @@
 namespace steadyfeed::test {
 
 // No limit on a quantity.
-constexpr double unlimited = std::numeric_limits<double>::infinity();
+inline constexpr double unlimited = std::numeric_limits<double>::infinity();
+// The same, by the short name the tests use [-].
+inline constexpr double inf = unlimited;
 
 // The paper's circle: a 72-gon of radius 20 mm with parabolic blends of delta 0.45 mm.
 inline Path circle() {

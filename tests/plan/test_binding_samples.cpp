@@ -14,7 +14,7 @@ namespace {
 
 using namespace steadyfeed;
 namespace fx = steadyfeed::test;
-constexpr double inf = fx::unlimited;
+using fx::inf;
 
 // The floor under a blend's bounds uses its peak curvature, in closed form; every sample of the
 // blend must have a curvature at or below it, and the densest of them must come within 1e-9.

@@ -12,7 +12,7 @@ namespace {
 
 using namespace steadyfeed;
 namespace fx = steadyfeed::test;
-constexpr double inf = fx::unlimited;
+using fx::inf;
 
 // The peak search on functions with a known maximum: curvature-like peaks 1 / (1 + d^2)^1.5,
 // d = (u - c) / width, from the narrowest a blend can have to flat, centred on a grid point or

@@ -24,7 +24,7 @@ namespace {
 using namespace steadyfeed;
 namespace ref = steadyfeed::test;
 
-constexpr double inf = std::numeric_limits<double>::infinity();
+using ref::inf;
 
 // MATH section 6 at `samples` points per blend and every 0.05 mm of each line, a = 0:
 // min over points and joints of qd_max / |J t|, sqrt(qdd_max / |G|), sqrt(a_max / kappa).

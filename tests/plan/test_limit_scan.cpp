@@ -16,7 +16,7 @@ namespace {
 
 using namespace steadyfeed;
 namespace fx = steadyfeed::test;
-constexpr double inf = fx::unlimited;
+using fx::inf;
 
 TEST(LimitScan, CircleJointAccelerationPeaksSitOnTheCurves) {
   const Path path = fx::circle();

@@ -15,7 +15,7 @@ namespace {
 
 using namespace steadyfeed;
 namespace fx = steadyfeed::test;
-constexpr double inf = fx::unlimited;
+using fx::inf;
 
 TEST(MachineLimits, BadLimitsNameTheField) {
   const Path path = fx::circle();

@@ -20,7 +20,7 @@ namespace {
 
 using namespace steadyfeed;
 namespace fx = steadyfeed::test;
-constexpr double inf = fx::unlimited;
+using fx::inf;
 
 // Peaks measured from stepped setpoints, independently of the scan.
 struct Measured {

@@ -18,7 +18,7 @@ namespace {
 
 using namespace steadyfeed;
 namespace fx = steadyfeed::test;
-constexpr double inf = fx::unlimited;
+using fx::inf;
 
 TEST(PathSamples, SamplesAreOrderedAndDenseEnough) {
   const Path path = fx::circle();

@@ -14,7 +14,7 @@ namespace {
 
 using namespace steadyfeed;
 namespace fx = steadyfeed::test;
-constexpr double inf = fx::unlimited;
+using fx::inf;
 
 // Runs split at a stop share that vertex, lose no other, and each rebuilt run keeps every corner
 // above the floor that made the stop.

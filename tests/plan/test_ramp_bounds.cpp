@@ -15,7 +15,7 @@ namespace {
 
 using namespace steadyfeed;
 namespace fx = steadyfeed::test;
-constexpr double inf = fx::unlimited;
+using fx::inf;
 
 TEST(RampBounds, ReachHasItsClosedForms) {
   const double a = 600, ts = 1e-3, length = 50;

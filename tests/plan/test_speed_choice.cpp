@@ -18,7 +18,7 @@ namespace {
 
 using namespace steadyfeed;
 namespace fx = steadyfeed::test;
-constexpr double inf = fx::unlimited;
+using fx::inf;
 
 // The fixed policy keeps the asked speed and reports it infeasible; max_feasible stops at the
 // corner below the floor and cruises at the next corner's closed-form speed (corner_speeds()
