@@ -84,6 +84,12 @@ planner:
   # "jerk" (a speed change allowed instantly at a corner) nor its junction deviation; Klipper
   # has no jerk limit.
   # max_jerk: 50000
+  # Vertices planned at once on a long run [count]: speed_policy: profile plans a run longer
+  # than this (a vase-mode spiral, say) through a window of about this many vertices that moves
+  # along it, treating the window's far end as a place where the tool may have to stop and
+  # streaming only what no later vertex can change; memory then stays the same however long the
+  # run. 0 plans every run whole; else at least 16.
+  window_vertices: 1024
   # Speed of non-extruding moves until the file sets an F [mm/s], > 0.
   travel_speed: 150
   # Stepping method [-]: exact (arc-length table, no drift) or taylor (second-order step).

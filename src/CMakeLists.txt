@@ -11,6 +11,7 @@ add_library(steadyfeed_io STATIC
   marlin_delta.cpp
   point_list.cpp
   program.cpp
+  program_window.cpp
   setpoint_writer.cpp
   shortest_double.cpp
   threaded_csv_writer.cpp

@@ -315,6 +315,25 @@ Entry blend_size_entry(std::string key, BlendSizing sizing) {
   return entry;
 }
 
+// planner.window_vertices: a whole count, 0 (every run whole) or at least 16, as a window needs
+// room for the overlap it hands over in.
+Entry window_entry() {
+  Entry entry;
+  entry.key = "planner.window_vertices";
+  entry.set = [](Config& config, const YAML::Node& node, const Origin& origin) {
+    const double value = parse_number(node, "planner.window_vertices", origin);
+    if (!(value == std::floor(value) && (value == 0 || (value >= 16 && value <= 1e8))))
+      fail("planner.window_vertices must be 0 or a whole number in [16, 1e8] [count], got " +
+               number_text(value),
+           origin.at(node));
+    config.planner.window_vertices = static_cast<std::size_t>(value);
+  };
+  entry.text = [](const Config& config) {
+    return number_text(static_cast<double>(config.planner.window_vertices));
+  };
+  return entry;
+}
+
 // A number that may be unset; `null` (from apply_setting or --set) unsets it.
 template <class Field>
 Entry optional_number_entry(std::string key, Field field, Range range, const char* unit) {
@@ -437,6 +456,7 @@ void add_planner_entries(std::vector<Entry>& t) {
   t.push_back(optional_number_entry(
       "planner.max_jerk", [](auto& c) -> auto& { return c.planner.max_jerk; }, kPositive,
       "[mm/s^3]"));
+  t.push_back(window_entry());
   t.push_back(number_entry(
       "planner.travel_speed", [](auto& c) -> auto& { return c.planner.travel_speed; }, kPositive,
       "[mm/s]"));

@@ -782,6 +782,9 @@ class GcodeReader::Impl {
       current_.vertices.push_back(last_);
       run_open_ = true;
     }
+    // Before the new vertex, so that a piece's last vertex is never changed after it left.
+    const std::size_t chunk = options_.run_chunk_vertices;
+    if (chunk >= 2 && current_.vertices.size() >= chunk) hand_over_piece();
     // Only the flow's excess accumulates, so that at 100 % the vertices carry E exactly.
     flow_excess_ += (e - e_) * (flow_ - 1.0);
     RunVertex v;
@@ -798,6 +801,17 @@ class GcodeReader::Impl {
     last_ = v;
     position_ = p;
     e_ = e;
+  }
+
+  // Hands over the open run's vertices so far as a piece that the next one continues from its
+  // last vertex, so that a run of any length is held a piece at a time.
+  void hand_over_piece() {
+    summary_.vertices += current_.vertices.size() - 1;  // the last one starts the next piece
+    current_.continues = true;
+    sink_->on_run(std::move(current_));
+    current_.vertices.clear();
+    current_.continues = false;
+    current_.vertices.push_back(last_);
   }
 
   void flush_run() {

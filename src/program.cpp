@@ -7,6 +7,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "program_parts.hpp"
 #include "steadyfeed/core/interpolator.hpp"
 #include "steadyfeed/io/machine_setup.hpp"
 #include "steadyfeed/plan/checks.hpp"
@@ -14,6 +15,13 @@
 #include "steadyfeed/plan/polyline_split.hpp"
 
 namespace steadyfeed {
+
+using program_detail::outside_text;
+using program_detail::path_stretches;
+using program_detail::PathStretches;
+using program_detail::point_text;
+using program_detail::record_dips;
+using program_detail::record_lowest_binding;
 
 ProgramSettings program_settings(const Config& config, const std::string& file_name) {
   ProgramSettings settings = config.planner;
@@ -25,6 +33,8 @@ ParseOptions parse_options(const Config& config) {
   ParseOptions options = config.gcode;
   options.home_position = home_position(config.machine);
   options.home_all_axes = homes_all_axes(config.machine);
+  if (config.planner.speed_policy == SpeedPolicy::profile)
+    options.run_chunk_vertices = config.planner.window_vertices;
   return options;
 }
 
@@ -61,89 +71,6 @@ Machine make_machine(const MachineConfig& config) {
   return machine;
 }
 
-namespace {
-
-std::string point_text(const Eigen::Vector3d& p) {
-  char text[128];
-  std::snprintf(text, sizeof text, "(%.6g, %.6g, %.6g) mm", p.x(), p.y(), p.z());
-  return text;
-}
-
-// "<what> (x, y, z) mm is outside the workspace: <status> at <joint> (<sentence>)": the one
-// wording of a workspace error, for a path point, a smoothed-path setpoint or an E-only move.
-template <typename K>
-std::string outside_text(const char* what, const Eigen::Vector3d& p, const WorkspaceCheck& check) {
-  std::string text = std::string(what) + " " + point_text(p) +
-                     " is outside the workspace: " + to_string(check.status);
-  if (check.joint >= 0) text += std::string(" at ") + K::joint_name(check.joint);
-  return text + " (" + describe(check.status) + ")";
-}
-
-}  // namespace
-
-// Smoothed arc length -> polyline arc length -> extruder position, with forward cursors.
-struct ProgramPlanner::PathMap {
-  std::vector<double> knot_s, knot_l;           // piecewise linear map of path s to polyline length
-  const std::vector<double>* poly_l = nullptr;  // polyline length at each run vertex [mm]
-  const std::vector<double>* poly_e = nullptr;  // E at each run vertex [mm]
-  std::size_t first_edge = 0;                   // edge holding the path's start [-]
-  std::size_t knot = 0, vertex = 0;             // cursors, only ever moved forward by lookups
-
-  // Back to the path's start, for a second pass along it.
-  void rewind() {
-    knot = 0;
-    vertex = first_edge;
-  }
-
-  // Polyline arc length at path arc length s [mm]; moves the knot cursor forward.
-  double polyline_at(double s) {
-    while (knot + 2 < knot_s.size() && s > knot_s[knot + 1]) ++knot;
-    const double s0 = knot_s[knot], s1 = knot_s[knot + 1];
-    const double l0 = knot_l[knot], l1 = knot_l[knot + 1];
-    if (!(s1 > s0)) return l1;
-    const double f = std::clamp((s - s0) / (s1 - s0), 0.0, 1.0);
-    return f >= 1.0 ? l1 : l0 + (l1 - l0) * f;
-  }
-
-  // Index i of the polyline edge (vertex i to i + 1) holding polyline length l.
-  // Moves the edge cursor forward.
-  std::size_t edge_at(double l) {
-    const std::vector<double>& L = *poly_l;
-    while (vertex + 2 < L.size() && l > L[vertex + 1]) ++vertex;
-    return vertex;
-  }
-
-  // d(polyline length) / d(path arc length) on the knot interval polyline_at() used last [-].
-  double slope() const {
-    const double ds = knot_s[knot + 1] - knot_s[knot];
-    return ds > 0 ? (knot_l[knot + 1] - knot_l[knot]) / ds : 0.0;
-  }
-
-  // Extruder advance per polyline length on edge i [mm/mm].
-  double e_slope(std::size_t i) const {
-    const double span = (*poly_l)[i + 1] - (*poly_l)[i];
-    return span > 0 ? ((*poly_e)[i + 1] - (*poly_e)[i]) / span : 0.0;
-  }
-
-  // Extruder position at polyline length l [mm] on edge i = edge_at(l).
-  double e_at(double l, std::size_t i) const {
-    const std::vector<double>& L = *poly_l;
-    const std::vector<double>& E = *poly_e;
-    const double span = L[i + 1] - L[i];
-    if (!(span > 0)) return E[i + 1];
-    const double f = std::clamp((l - L[i]) / span, 0.0, 1.0);
-    return f >= 1.0 ? E[i + 1] : E[i] + (E[i + 1] - E[i]) * f;
-  }
-};
-
-ProgramPlanner::ProgramPlanner(ProgramSettings settings, const Machine& machine, TickSink& sink)
-    : settings_(std::move(settings)), machine_(machine), sink_(&sink) {
-  validate(settings_.motion);
-  MotionSettings travel = settings_.motion;
-  travel.speed = settings_.travel_speed;
-  validate(travel);
-}
-
 void ProgramPlanner::warn(std::size_t line, std::string message) {
   ++totals_.warnings;
   sink_->on_warning({line, std::move(message)});
@@ -165,6 +92,7 @@ void ProgramPlanner::emit(TickRecord& record) {
 }
 
 void ProgramPlanner::on_run(Run&& run) {
+  if (open_) return continue_run(std::move(run));
   if (run.vertices.empty()) return;
   const RunVertex& first = run.vertices.front();
   if (started_ && (first.position - last_position_).norm() > settings_.gap_distance) {
@@ -179,23 +107,47 @@ void ProgramPlanner::on_run(Run&& run) {
                          "); inserted a straight travel");
     plan_motion(gap, true);
   }
-  if (run.kind == RunKind::retraction || run.kind == RunKind::unretraction)
+  const bool moves = run.kind == RunKind::extrusion || run.kind == RunKind::travel;
+  const bool windowed = moves && settings_.speed_policy == SpeedPolicy::profile &&
+                        settings_.window_vertices > 0 &&
+                        run.vertices.size() > settings_.window_vertices;
+  if (run.continues || windowed)
+    open_run(std::move(run), false);
+  else if (run.kind == RunKind::retraction || run.kind == RunKind::unretraction)
     plan_extruder(run);
   else
     plan_motion(run, false);
 }
 
 void ProgramPlanner::plan_points(const std::vector<ListedPoint>& points) {
-  Run run;
-  run.kind = RunKind::extrusion;
-  for (const ListedPoint& p : points) {
+  const auto vertex = [&](const ListedPoint& p) {
     RunVertex v;
     v.position = p.position;
     v.line = p.line;
     v.feed = settings_.motion.speed;
     v.feed_given = true;
-    run.vertices.push_back(v);
+    return v;
+  };
+  const std::size_t window = settings_.window_vertices;
+  if (settings_.speed_policy == SpeedPolicy::profile && window > 0 && points.size() > window) {
+    // In pieces of one window, each starting at the last one's last point, as the G-code
+    // reader hands a long run over.
+    for (std::size_t from = 0; from + 1 < points.size(); from += window - 1) {
+      Run piece;
+      piece.kind = RunKind::extrusion;
+      const std::size_t to = std::min(from + window, points.size());
+      for (std::size_t i = from; i < to; ++i) piece.vertices.push_back(vertex(points[i]));
+      piece.continues = to < points.size();
+      if (from == 0)
+        open_run(std::move(piece), false);
+      else
+        continue_run(std::move(piece));
+    }
+    return;
   }
+  Run run;
+  run.kind = RunKind::extrusion;
+  for (const ListedPoint& p : points) run.vertices.push_back(vertex(p));
   const std::uint64_t skipped = totals_.skipped_runs;
   if (!run.vertices.empty()) plan_motion(run, false);
   if (run.vertices.empty() || totals_.skipped_runs != skipped)
@@ -204,22 +156,6 @@ void ProgramPlanner::plan_points(const std::vector<ListedPoint>& points) {
                     std::to_string(points.size()) + " points",
                 SourceLocation{settings_.file_name, 0, 0, ""});
 }
-
-// One rest-to-rest path of a run and where it lies on the run's polyline.
-struct ProgramPlanner::PlannedPath {
-  Path path;
-  std::size_t offset = 0;  // run vertex of the piece's first point: CornerReport::vertex + offset
-  std::size_t first = 0;   // run vertex where the path starts
-  std::size_t last = 0;    // run vertex where it ends
-  SpeedChoice choice;      // speed choice of the feasibility scan
-};
-
-// A run's polyline: its points, the polyline length and E at each [mm].
-struct ProgramPlanner::RunPolyline {
-  std::vector<Eigen::Vector3d> points;
-  std::vector<double> length;
-  std::vector<double> e;
-};
 
 // Builds the paths of a run's polyline split at the run vertices `stops` (sorted, inner), each
 // piece from rest to rest; returns the diagnostics summed over the pieces. Per-vertex blend
@@ -500,106 +436,23 @@ double ProgramPlanner::requested_acceleration(const Run& run, std::size_t v) con
                   tick_acceleration_limit(machine_));
 }
 
-namespace {
-
-// Stretches of a path for the profile policy: every blend is one, with the lower feed and
-// acceleration of its two moves; a line is split at the polyline vertices it passes (corners
-// too straight to blend), each part with the feed of its own move.
-struct PathStretches {
-  std::vector<SpeedStretch> stretches;
-  std::vector<double> begin;        // [mm]
-  std::vector<std::size_t> vertex;  // run vertex whose move (or corner) the stretch belongs to
-};
-
-// `feed(v)` and `acceleration(v)` are the requested ones of the move ending at run vertex v
-// [mm/s, mm/s^2]; `jerk` the S-curve jerk, 0 for trapezoids [mm/s^3]. `offset` is the run vertex
-// of the path's first point.
-template <typename Map, typename Feed, typename Acceleration>
-PathStretches path_stretches(const Path& path, std::size_t offset, Map& map, const Feed& feed,
-                             const Acceleration& acceleration, double jerk) {
-  PathStretches out;
-  const auto push = [&](double begin, double length, double f, double a, std::size_t vertex) {
-    out.stretches.push_back({std::max(length, 0.0), f, a, jerk});
-    out.begin.push_back(begin);
-    out.vertex.push_back(vertex);
-  };
-  const std::vector<double>& L = *map.poly_l;
-  for (const Segment<double>& seg : path.segments()) {
-    if (seg.kind != SegmentKind::line && seg.corner >= 0) {
-      const std::size_t v = offset + path.corners()[static_cast<std::size_t>(seg.corner)].vertex;
-      push(seg.start, seg.length, std::min(feed(v), feed(v + 1)),
-           std::min(acceleration(v), acceleration(v + 1)), v);
-      continue;
-    }
-    double s = seg.start, l = map.polyline_at(seg.start);
-    std::size_t e = map.edge_at(l);
-    const double end = seg.start + seg.length;
-    for (;;) {
-      const double s_next = s + (L[e + 1] - l);
-      if (!(e + 2 < L.size() && s_next < end - 1e-9)) break;
-      push(s, s_next - s, feed(e + 1), acceleration(e + 1), e + 1);
-      s = s_next;
-      l = L[++e];
-    }
-    push(s, end - s, feed(e + 1), acceleration(e + 1), e + 1);
-  }
-  return out;
-}
-
-// G-code line of the move (or corner) a stretch belongs to.
-std::size_t stretch_line(const PathStretches& stretches, std::size_t j, const Run& run) {
-  return run.vertices[std::min(stretches.vertex[j], run.vertices.size() - 1)].line;
-}
-
-// The lowest constant speed the limits allow on a stretch, as the constant-speed policies
-// report their binding corner.
-void record_lowest_binding(const RunSpeedPlan& plan, const PathStretches& stretches, const Run& run,
-                           RunStats& stats) {
-  for (std::size_t j = 0; j < plan.stretches.size(); ++j) {
-    const StretchBinding& b = plan.bindings[j];
-    if (!std::isfinite(b.speed) || (stats.scanned && !(b.speed < stats.max_feasible_speed)))
-      continue;
-    stats.scanned = true;
-    stats.max_feasible_speed = b.speed;
-    stats.binding_limit = to_string(b.limit);
-    stats.binding_joint = b.joint;
-    stats.binding_line = stretch_line(stretches, j, run);
-    stats.binding_position = b.position;
-  }
-}
-
-// One dip per run of consecutive stretches capped below their feed by a limit, at its lowest.
-void record_dips(const RunSpeedPlan& plan, const PathStretches& stretches, const Run& run,
-                 RunStats& stats) {
-  const auto capped = [&](std::size_t j) {
-    return plan.bindings[j].bound && plan.stretches[j].cap < plan.requested[j] * (1 - 1e-9);
-  };
-  for (std::size_t j = 0; j < plan.stretches.size(); ++j) {
-    if (!capped(j)) continue;
-    const bool continues = j > 0 && capped(j - 1) && !stats.dips.empty();
-    if (continues && stats.dips.back().speed <= plan.stretches[j].cap) continue;
-    const StretchBinding& b = plan.bindings[j];
-    SpeedDip dip;
-    dip.line = stretch_line(stretches, j, run);
-    dip.speed = plan.stretches[j].cap;
-    dip.requested = plan.requested[j];
-    dip.limit = to_string(b.limit);
-    dip.joint = b.joint;
-    dip.position = b.position;
-    if (continues)
-      stats.dips.back() = dip;
-    else
-      stats.dips.push_back(dip);
-  }
-}
-
-}  // namespace
-
 template <typename K>
 RunSpeedPlan ProgramPlanner::plan_profile_path(const K& kinematics, const Path& path,
                                                std::size_t offset, PathMap& map, const Run& run,
                                                RunStats& stats) {
-  const PathStretches stretches = path_stretches(
+  PathStretches stretches;
+  RunSpeedPlan plan = profile_plan(kinematics, path, offset, map, run, stretches);
+  record_lowest_binding(plan, stretches, run, stats);
+  bool capped_before = false;
+  record_dips(plan, stretches, run, stats, {}, capped_before);
+  return plan;
+}
+
+template <typename K>
+RunSpeedPlan ProgramPlanner::profile_plan(const K& kinematics, const Path& path, std::size_t offset,
+                                          PathMap& map, const Run& run,
+                                          PathStretches& stretches) const {
+  stretches = path_stretches(
       path, offset, map, [&](std::size_t v) { return requested_feed(run, v); },
       [&](std::size_t v) { return requested_acceleration(run, v); },
       settings_.max_jerk.value_or(0.0));
@@ -617,8 +470,6 @@ RunSpeedPlan ProgramPlanner::plan_profile_path(const K& kinematics, const Path& 
             error.message(),
         SourceLocation{settings_.file_name, run.vertices.back().line, 0, ""});
   }
-  record_lowest_binding(plan, stretches, run, stats);
-  record_dips(plan, stretches, run, stats);
   return plan;
 }
 
@@ -820,7 +671,7 @@ class JerkMeter {
 template <typename K>
 void ProgramPlanner::step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
                                const RunSpeedPlan* plan, PathMap& map, const Run& run,
-                               double s_offset, RunStats& stats) {
+                               double s_offset, RunStats& stats, TickRange range) {
   if (plan)
     require_steppable(path, plan->profile.view());
   else
@@ -843,7 +694,10 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
   record.kind = run.kind;
   bool have_prev = false;
   TickStatus tick = TickStatus::working;
-  while (tick == TickStatus::working) {
+  // Ticks before range.first are the previous window's: they only carry the meters' history.
+  Eigen::Vector3d unstreamed_jerk = Eigen::Vector3d::Zero();
+  for (std::int64_t k = 0; tick == TickStatus::working && k <= range.last; ++k) {
+    const bool streamed = k >= range.first;
     tick = interpolator.update(out);
     const double l = map.polyline_at(sp.s);
     const std::size_t edge = map.edge_at(l);
@@ -861,9 +715,15 @@ void ProgramPlanner::step_path(const K& kinematics, const Path& path, const Moti
     record.joint_acceleration = out.joints.acceleration;
     record.e = map.e_at(l, edge);
     record.e_rate = map.e_slope(edge) * map.slope() * sp.speed;
-    check_tick_limits<K>(out, limits, motion, run, line, stats);
-
     const double cruise_v = have_prev ? cruise.speed(prev.t, sp.t) : 0.0;
+    if (!streamed) {
+      jerk.add(out.joints.position, cruise_v > 0, settings_.motion.servo_period, unstreamed_jerk);
+      ripple.measure(path, prev, sp, cruise_v, settings_.motion.servo_period);
+      prev = sp;
+      have_prev = true;
+      continue;
+    }
+    check_tick_limits<K>(out, limits, motion, run, line, stats);
     if (have_prev) {
       double asked = motion.speed;
       if (plan) {
@@ -976,5 +836,21 @@ void ProgramPlanner::plan_extruder(const Run& run) {
   ++totals_.runs;
   sink_->on_run(stats);
 }
+
+// The window planner (program_window.cpp) steps and plans paths through these.
+template RunSpeedPlan ProgramPlanner::profile_plan<LinearDelta>(const LinearDelta&, const Path&,
+                                                                std::size_t, PathMap&, const Run&,
+                                                                PathStretches&) const;
+template RunSpeedPlan ProgramPlanner::profile_plan<Cartesian>(const Cartesian&, const Path&,
+                                                              std::size_t, PathMap&, const Run&,
+                                                              PathStretches&) const;
+template void ProgramPlanner::step_path<LinearDelta>(const LinearDelta&, const Path&,
+                                                     const MotionSettings&, const RunSpeedPlan*,
+                                                     PathMap&, const Run&, double, RunStats&,
+                                                     TickRange);
+template void ProgramPlanner::step_path<Cartesian>(const Cartesian&, const Path&,
+                                                   const MotionSettings&, const RunSpeedPlan*,
+                                                   PathMap&, const Run&, double, RunStats&,
+                                                   TickRange);
 
 }  // namespace steadyfeed

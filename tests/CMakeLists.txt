@@ -28,6 +28,7 @@ steadyfeed_add_test(test_interpolator SOURCES core/test_interpolator.cpp
                                        support/counting_allocator.cpp)
 steadyfeed_add_test(test_degenerate SOURCES plan/test_degenerate.cpp)
 steadyfeed_add_test(test_program SOURCES io/test_program.cpp)
+steadyfeed_add_test(test_program_window SOURCES io/test_program_window.cpp)
 steadyfeed_add_test(test_speed_plan SOURCES plan/test_speed_plan.cpp)
 steadyfeed_add_test(test_s_curve SOURCES plan/test_s_curve.cpp)
 steadyfeed_add_test(test_setpoint_writer SOURCES io/test_setpoint_writer.cpp io/test_shortest_double.cpp

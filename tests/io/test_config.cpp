@@ -121,6 +121,7 @@ std::map<std::string, LibraryDefault> library_defaults() {
       {"planner.servo_period", motion.servo_period},
       {"planner.acceleration", motion.acceleration},
       {"planner.travel_speed", program.travel_speed},
+      {"planner.window_vertices", static_cast<double>(program.window_vertices)},
       {"planner.stepper", std::string("exact")},
       {"planner.speed_policy", std::string("profile")},
       {"planner.min_corner_speed", program.min_corner_speed},
@@ -411,6 +412,8 @@ std::vector<OverrideCase> override_cases() {
       {"planner.acceleration", "500",
        [](const Config& c) { return c.planner.motion.acceleration == 500; }},
       {"planner.max_jerk", "20000", [](const Config& c) { return c.planner.max_jerk == 20000; }},
+      {"planner.window_vertices", "64",
+       [](const Config& c) { return c.planner.window_vertices == 64; }},
       {"planner.travel_speed", "120",
        [](const Config& c) { return c.planner.travel_speed == 120; }},
       {"planner.stepper", "taylor",
@@ -660,8 +663,15 @@ TEST(ConfigErrors, OutOfRange) {
                   "machine.arm_length");
   expect_override(override_error("machine.arm_length=nan"), "machine.arm_length=nan",
                   "machine.arm_length");
+  for (const char* bad : {"8", "15", "100.5", "-16", "1e9", "nan"}) {
+    const std::string text = std::string("planner.window_vertices=") + bad;
+    expect_override(override_error(text), text, "planner.window_vertices");
+  }
+  expect_at(yaml_error("planner:\n  window_vertices: 2\n"), 2, 20, "planner.window_vertices");
   Config c = default_config();
   EXPECT_NO_THROW(apply_override(c, "planner.blend.weight=0"));
+  EXPECT_NO_THROW(apply_override(c, "planner.window_vertices=0"));
+  EXPECT_NO_THROW(apply_override(c, "planner.window_vertices=16"));
 }
 
 TEST(ConfigErrors, WrongListLength) {

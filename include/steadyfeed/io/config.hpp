@@ -112,6 +112,11 @@ struct ProgramSettings {
   double gap_distance = 1e-6;
   // Run the joint-limit scan (plan/max_speed.hpp) before stepping each path; no key [-].
   bool feasibility_scan = true;
+  // Key planner.window_vertices: the profile policy plans a run longer than this through a
+  // window of about this many vertices that moves along the run, so that memory does not grow
+  // with the run and setpoints leave while the rest is read; the G-code reader hands runs
+  // over in pieces of this size. 0 plans every run whole [count], else >= 16.
+  std::size_t window_vertices = 1024;
 };
 
 // Setpoint output.

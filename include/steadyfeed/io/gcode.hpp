@@ -105,6 +105,9 @@ struct RunVertex {
 struct Run {
   RunKind kind = RunKind::travel;   // what the extruder does
   std::vector<RunVertex> vertices;  // in program order, at least 2
+  // More of this run follows: the next run handed over continues it, starting at this one's
+  // last vertex (ParseOptions::run_chunk_vertices) [-].
+  bool continues = false;
 
   // Extruder advance per XYZ length, (e_last - e_first) / length() [mm/mm]; 0 for no length.
   double extrusion_per_mm() const;
@@ -147,6 +150,9 @@ struct ParseOptions {
   bool require_feed = false;
   // Bytes read from the stream at a time [bytes]; small values only make sense in tests.
   std::size_t chunk_size = 64 * 1024;
+  // Longest run handed over at once: a longer run comes in pieces of this many vertices, each
+  // but the last marked Run::continues; 0 hands over whole runs [count].
+  std::size_t run_chunk_vertices = 0;
   // Largest number of chords one arc may become; guards against absurd radii [count].
   std::size_t max_arc_chords = 1000000;
   // Machine position of each axis after G28 homes it (a delta's top, Klipper's Cartesian

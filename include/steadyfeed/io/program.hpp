@@ -13,7 +13,6 @@
 //                                      steadyfeed::make_machine(config.machine), sink);
 //   steadyfeed::GcodeReader reader(steadyfeed::parse_options(config));
 //   reader.read(file, "part.gcode", planner);  // runs are stepped as they arrive
-//   planner.finish();
 //
 // Choices:
 // - Every extrusion and travel run ramps up from rest and down to rest (trapezoid at
@@ -41,6 +40,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,11 @@
 #include "steadyfeed/plan/speed_choice.hpp"
 
 namespace steadyfeed {
+
+namespace program_detail {
+struct PathStretches;
+struct StretchRange;
+}  // namespace program_detail
 
 // The part of `limits` that `kind` enforces, the rest infinite (see Machine::limits).
 MachineLimits enforced_limits(Kinematics kind, const MachineLimits& limits);
@@ -205,8 +211,14 @@ class ProgramPlanner final : public RunSink {
  public:
   // Throws Error(config) for invalid motion settings. `sink` must outlive the planner.
   ProgramPlanner(ProgramSettings settings, const Machine& machine, TickSink& sink);
+  ~ProgramPlanner() override;
+  ProgramPlanner(const ProgramPlanner&) = delete;
+  ProgramPlanner& operator=(const ProgramPlanner&) = delete;
 
-  // Plans and streams one run (RunSink). Throws Error(workspace / input / infeasible).
+  // Plans and streams one run (RunSink). Throws Error(workspace / input / infeasible). A run
+  // passed in pieces (Run::continues, ParseOptions::run_chunk_vertices) is planned as one run;
+  // with the profile policy, a run longer than ProgramSettings::window_vertices is planned
+  // through a moving window, and its setpoints leave while later pieces are still to come.
   void on_run(Run&& run) override;
   // Forwards a reader warning to the sink.
   void on_warning(const Warning& warning) override;
@@ -228,6 +240,14 @@ class ProgramPlanner final : public RunSink {
     double acceleration;  // tick_acceleration_limit(), a little above [mm/s^2]
   };
   struct RunPolyline;
+  struct Window;
+  struct OpenRun;
+  // Local ticks of a path's stepper that are streamed, [first, last]: a window handed over
+  // from the previous one computes its ticks up to `first` without streaming them.
+  struct TickRange {
+    std::int64_t first = 0;
+    std::int64_t last = std::numeric_limits<std::int64_t>::max();
+  };
   void warn(std::size_t line, std::string message);
   // Builds the paths of a run's polyline split at the run vertices `stops` (sorted, inner), each
   // piece from rest to rest; returns the diagnostics summed over the pieces. Throws as
@@ -292,11 +312,33 @@ class ProgramPlanner final : public RunSink {
   template <typename K>
   RunSpeedPlan plan_profile_path(const K& kinematics, const Path& path, std::size_t offset,
                                  PathMap& map, const Run& run, RunStats& stats);
-  // Steps a path along the trapezoid of `motion` or, when `plan` is given, its profile.
+  // The profile policy's plan of one path and its stretches, nothing recorded yet.
+  template <typename K>
+  RunSpeedPlan profile_plan(const K& kinematics, const Path& path, std::size_t offset, PathMap& map,
+                            const Run& run, program_detail::PathStretches& stretches) const;
+  // Steps a path along the trapezoid of `motion` or, when `plan` is given, its profile; streams
+  // the ticks of `range`.
   template <typename K>
   void step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
                  const RunSpeedPlan* plan, PathMap& map, const Run& run, double s_offset,
-                 RunStats& stats);
+                 RunStats& stats, TickRange range = {});
+  // Long runs through a moving window (program_window.cpp).
+  void open_run(Run&& run, bool inserted);
+  void continue_run(Run&& run);
+  template <typename K>
+  void take_piece(const K& kinematics, const Run& run, bool final);
+  template <typename K>
+  void advance_window(const K& kinematics, bool final);
+  template <typename K>
+  std::unique_ptr<Window> plan_window(const K& kinematics, std::size_t first,
+                                      std::size_t last) const;
+  template <typename K>
+  bool hand_over(const K& kinematics, std::unique_ptr<Window>& next);
+  template <typename K>
+  void step_window_path(const K& kinematics, Window& w, std::size_t i, TickRange range,
+                        program_detail::StretchRange stretches, std::size_t vertex_end);
+  void close_run();
+  static std::size_t end_overlap(const Window& w);
   // Peaks and the per-tick limit check of one setpoint; `line` names it in a --strict error.
   template <typename K>
   void check_tick_limits(const TickOutput& out, const TickLimits& limits,
@@ -313,6 +355,7 @@ class ProgramPlanner final : public RunSink {
   bool started_ = false;         // a record has been streamed
   Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
   double last_e_ = 0;
+  std::unique_ptr<OpenRun> open_;  // the run being planned window by window, if any
 };
 
 }  // namespace steadyfeed

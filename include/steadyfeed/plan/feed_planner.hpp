@@ -85,13 +85,16 @@ inline void push_piece(std::vector<ProfilePiece<double>>& out, double t0, double
 
 }  // namespace detail
 
-// Speeds [mm/s] at the N + 1 joints of N stretches: 0 at both ends, and at every inner joint the
-// highest speed that both neighbouring caps allow and that can be reached from the start and
-// brought down to rest at the end (forward and backward passes over v^2 = w^2 + 2 a L, or the
-// S-curve's distance on stretches with a jerk limit).
-inline std::vector<double> junction_speeds(const std::vector<SpeedStretch>& stretches) {
+// Speeds [mm/s] at the N + 1 joints of N stretches: 0 at the start, `end_speed` at the end, and
+// at every inner joint the highest speed that both neighbouring caps allow and that can be
+// reached from the start and brought down to `end_speed` at the end (forward and backward passes
+// over v^2 = w^2 + 2 a L, or the S-curve's distance on stretches with a jerk limit). An
+// infinite end_speed leaves the end free, as if the path went on.
+inline std::vector<double> junction_speeds(const std::vector<SpeedStretch>& stretches,
+                                           double end_speed = 0) {
   const std::size_t n = stretches.size();
   std::vector<double> w(n + 1, 0.0);
+  w[n] = end_speed;
   for (std::size_t i = 0; i < n; ++i) detail::check_stretch(stretches[i], i);
   for (std::size_t i = 1; i < n; ++i) {
     const SpeedStretch& before = stretches[i - 1];

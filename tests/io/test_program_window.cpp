@@ -1,0 +1,323 @@
+// Long runs planned through a moving window (ProgramSettings::window_vertices) against the same
+// runs planned whole, window_vertices = 0: the same setpoints tick by tick and the same run
+// statistics, on a vase-mode helix, on near-reversals inside windows and on slicer files; and
+// the G-code reader's pieces of a long run, which join to the run read whole.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "steadyfeed/io/gcode.hpp"
+#include "steadyfeed/io/program.hpp"
+
+namespace {
+
+using namespace steadyfeed;
+
+// What a tick must reproduce.
+struct Tick {
+  double t, s, speed, e;
+  Eigen::Vector3d position, joints;
+  std::uint64_t run;
+};
+
+struct Keep final : TickSink {
+  std::vector<Tick> ticks;
+  std::vector<RunStats> runs;
+  std::size_t warnings = 0;
+  void on_tick(const TickRecord& r) override {
+    ticks.push_back({r.t, r.s, r.speed, r.e, r.position, r.joints, r.run});
+  }
+  void on_run(const RunStats& s) override { runs.push_back(s); }
+  void on_warning(const Warning&) override { ++warnings; }
+};
+
+// Moves every run by `offset` on its way to `next`, as planner_cli --translate does.
+struct Translate final : RunSink {
+  RunSink* next;
+  Eigen::Vector3d offset;
+  Translate(RunSink& n, Eigen::Vector3d o) : next(&n), offset(std::move(o)) {}
+  void on_run(Run&& run) override {
+    for (RunVertex& v : run.vertices) v.position += offset;
+    next->on_run(std::move(run));
+  }
+  void on_warning(const Warning& w) override { next->on_warning(w); }
+};
+
+// The vase-mode spiral: radius 30 mm, 200 vertices a turn, rising 0.02 mm a turn.
+std::vector<ListedPoint> helix(std::size_t n) {
+  std::vector<ListedPoint> points;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * static_cast<double>(i) / 200;
+    points.push_back({{30 * std::cos(a), 30 * std::sin(a), 0.2 + 0.02 * i / 200.0}, i + 1});
+  }
+  return points;
+}
+
+Keep plan_points(const Config& config, std::size_t window, const std::vector<ListedPoint>& pts) {
+  ProgramSettings settings = program_settings(config, "helix.xyz");
+  settings.window_vertices = window;
+  Keep keep;
+  ProgramPlanner planner(settings, make_machine(config.machine), keep);
+  planner.plan_points(pts);
+  return keep;
+}
+
+// The first `lines` lines of a corpus file, planned with `window` (reader pieces included).
+Keep plan_gcode(const Config& config, std::size_t window, const std::string& text,
+                const Eigen::Vector3d& offset) {
+  Config c = config;
+  c.planner.window_vertices = window;
+  Keep keep;
+  ProgramPlanner planner(program_settings(c, "part.gcode"), make_machine(c.machine), keep);
+  Translate moved(planner, offset);
+  GcodeReader reader(parse_options(c));
+  std::istringstream in(text);
+  reader.read(in, "part.gcode", moved);
+  return keep;
+}
+
+std::string corpus_head(const std::string& name, std::size_t lines) {
+  std::ifstream in(std::string(STEADYFEED_CORPUS_DIR) + "/" + name);
+  EXPECT_TRUE(in) << name;
+  std::string text, line;
+  for (std::size_t i = 0; i < lines && std::getline(in, line); ++i) text += line + "\n";
+  return text;
+}
+
+// Largest difference of a tick field over the whole stream, and where.
+struct Worst {
+  double diff = 0;
+  std::size_t tick = 0;
+  void add(double d, std::size_t k) {
+    if (!(d <= diff)) diff = d, tick = k;  // a NaN is the worst
+  }
+};
+
+// Setpoints within `tol` [mm] of the whole run's, but in at most `loose_runs` runs, which stay
+// within 1e-5 mm: where a ramp breaks a limit, run_speed_plan.hpp lowers that stretch's
+// acceleration over rounds of planning and checking, and the value it settles on depends on the
+// profile of the round that found the break, which a window sees differently.
+void expect_same_stream(const Keep& whole, const Keep& windowed, double tol,
+                        std::size_t loose_runs = 0) {
+  ASSERT_EQ(whole.ticks.size(), windowed.ticks.size());
+  Worst position, joints, s, e, speed;
+  std::size_t loose = 0;
+  double run_worst = 0;
+  for (std::size_t k = 0; k < whole.ticks.size(); ++k) {
+    const Tick &a = whole.ticks[k], &b = windowed.ticks[k];
+    ASSERT_EQ(a.t, b.t) << k;
+    ASSERT_EQ(a.run, b.run) << k;
+    const double d =
+        std::max((a.position - b.position).norm(), (a.joints - b.joints).cwiseAbs().maxCoeff());
+    run_worst = std::max(run_worst, d);
+    if (k + 1 == whole.ticks.size() || whole.ticks[k + 1].run != a.run) {
+      if (run_worst > tol) ++loose;
+      run_worst = 0;
+    }
+    position.add((a.position - b.position).norm(), k);
+    joints.add((a.joints - b.joints).cwiseAbs().maxCoeff(), k);
+    s.add(std::fabs(a.s - b.s) / std::max(1.0, std::fabs(a.s)), k);
+    e.add(std::fabs(a.e - b.e) / std::max(1.0, std::fabs(a.e)), k);
+    speed.add(std::fabs(a.speed - b.speed), k);
+  }
+  EXPECT_LE(loose, loose_runs);
+  const double bound = loose_runs > 0 ? 1e-5 : tol;
+  EXPECT_LE(position.diff, bound) << "tick " << position.tick;
+  EXPECT_LE(joints.diff, bound) << "tick " << joints.tick;
+  EXPECT_LE(s.diff, loose_runs > 0 ? bound : 1e-12) << "tick " << s.tick;
+  EXPECT_LE(e.diff, loose_runs > 0 ? bound : 1e-12) << "tick " << e.tick;
+  EXPECT_LE(speed.diff, 1e3 * bound) << "tick " << speed.tick;
+}
+
+// The same statistics; `tol` [mm/s, mm/s^2] for the joint peaks, which loose runs move.
+void expect_same_runs(const Keep& whole, const Keep& windowed, double tol = 1e-9) {
+  ASSERT_EQ(whole.runs.size(), windowed.runs.size());
+  EXPECT_EQ(whole.warnings, windowed.warnings);
+  for (std::size_t i = 0; i < whole.runs.size(); ++i) {
+    const RunStats &a = whole.runs[i], &b = windowed.runs[i];
+    SCOPED_TRACE("run " + std::to_string(i));
+    EXPECT_EQ(a.vertices, b.vertices);
+    EXPECT_EQ(a.paths, b.paths);
+    EXPECT_EQ(a.ticks, b.ticks);
+    EXPECT_EQ(a.blended, b.blended);
+    EXPECT_EQ(a.capped, b.capped);
+    EXPECT_EQ(a.stops, b.stops);
+    EXPECT_EQ(a.cruise_ticks, b.cruise_ticks);
+    EXPECT_EQ(a.limit_exceeded_ticks, b.limit_exceeded_ticks);
+    EXPECT_EQ(a.dips.size(), b.dips.size());
+    EXPECT_EQ(a.first_line, b.first_line);
+    EXPECT_EQ(a.last_line, b.last_line);
+    EXPECT_EQ(a.max_deviation, b.max_deviation);
+    EXPECT_NEAR(a.ripple, b.ripple, 1e-9);
+    EXPECT_NEAR(a.length, b.length, 1e-9 * std::max(1.0, a.length));
+    EXPECT_NEAR(a.polyline_length, b.polyline_length, 1e-12 * std::max(1.0, a.length));
+    EXPECT_NEAR(a.at_feed_length, b.at_feed_length, tol * std::max(1.0, a.length));
+    EXPECT_EQ(a.speed, b.speed);
+    EXPECT_EQ(a.speed_used, b.speed_used);
+    EXPECT_EQ(a.max_feasible_speed, b.max_feasible_speed);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(a.peak_joint_velocity[j], b.peak_joint_velocity[j], tol);
+      EXPECT_NEAR(a.peak_joint_acceleration[j], b.peak_joint_acceleration[j], 1e3 * tol);
+    }
+  }
+}
+
+TEST(ProgramWindow, HelixEqualsTheWholeRunOnADelta) {
+  Config config = default_config();
+  config.planner.motion.speed = 40;
+  config.planner.speed_overrides_feed = true;
+  const std::vector<ListedPoint> pts = helix(3000);
+  const Keep whole = plan_points(config, 0, pts);
+  ASSERT_EQ(whole.runs.size(), 1u);
+  for (const std::size_t window : {16, 100, 1024}) {
+    SCOPED_TRACE("window " + std::to_string(window));
+    const Keep windowed = plan_points(config, window, pts);
+    expect_same_stream(whole, windowed, 1e-9);
+    expect_same_runs(whole, windowed);
+  }
+}
+
+TEST(ProgramWindow, HelixEqualsTheWholeRunOnACartesianMachine) {
+  Config config = default_config();
+  config.machine.kinematics = Kinematics::cartesian;
+  config.planner.motion.speed = 200;
+  config.planner.speed_overrides_feed = true;
+  const std::vector<ListedPoint> pts = helix(2000);
+  const Keep whole = plan_points(config, 0, pts);
+  const Keep windowed = plan_points(config, 64, pts);
+  expect_same_stream(whole, windowed, 1e-9);
+  expect_same_runs(whole, windowed);
+}
+
+// Near-reversals split a run into paths from rest to rest; windows begin at those stops.
+TEST(ProgramWindow, ReversalsInsideWindowsEqualTheWholeRun) {
+  Config config = default_config();
+  config.planner.motion.speed = 60;
+  config.planner.speed_overrides_feed = true;
+  std::vector<ListedPoint> pts;  // legs of 30 vertices, each back along the last
+  for (std::size_t leg = 0, line = 1; leg < 20; ++leg) {
+    for (std::size_t i = leg == 0 ? 0 : 1; i < 30; ++i) {
+      const double x = leg % 2 == 0 ? static_cast<double>(i) : 29.0 - static_cast<double>(i);
+      const double y = 0.5 * std::sin(0.4 * x) + 0.01 * static_cast<double>(leg * 30 + i);
+      pts.push_back({{x - 15, y, 1.0}, line++});
+    }
+  }
+  const Keep whole = plan_points(config, 0, pts);
+  ASSERT_GT(whole.runs[0].stops, 5u);
+  for (const std::size_t window : {16, 40, 128}) {
+    SCOPED_TRACE("window " + std::to_string(window));
+    const Keep windowed = plan_points(config, window, pts);
+    expect_same_stream(whole, windowed, 1e-9);
+    expect_same_runs(whole, windowed);
+  }
+}
+
+// Slicer output: thousands of short runs, tight corners and feeds of their own; windows of 16
+// vertices hand over inside nearly every perimeter.
+TEST(ProgramWindow, SlicerFilesEqualTheWholeRun) {
+  struct Case {
+    const char* file;
+    std::size_t lines;
+    Eigen::Vector3d offset;
+  };
+  const Case cases[] = {
+      {"slicer/gcode-preview/benchy.gcode", 30000, {-90, -90, 0}},
+      {"slicer/OctoPrint/bp_case.gcode", 20000, {-64, -59, 0}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file);
+    const std::string text = corpus_head(c.file, c.lines);
+    const Keep whole = plan_gcode(default_config(), 0, text, c.offset);
+    ASSERT_GT(whole.runs.size(), 1000u);
+    const Keep windowed = plan_gcode(default_config(), 16, text, c.offset);
+    // One run in a thousand may settle on another lowered acceleration (expect_same_stream).
+    expect_same_stream(whole, windowed, 1e-9, whole.runs.size() / 1000);
+    expect_same_runs(whole, windowed, 1e-3);
+    std::uint64_t over = 0;
+    for (const RunStats& r : windowed.runs) over += r.limit_exceeded_ticks;
+    EXPECT_EQ(over, 0u);
+  }
+}
+
+// Setpoints leave while the run is still coming in: the reader's pieces are planned as they
+// arrive, and the first ticks are out long before the last piece.
+TEST(ProgramWindow, SetpointsLeaveBeforeTheRunEnds) {
+  Config config = default_config();
+  config.planner.motion.speed = 40;
+  config.planner.speed_overrides_feed = true;
+  ProgramSettings settings = program_settings(config, "helix.xyz");
+  settings.window_vertices = 64;
+  Keep keep;
+  ProgramPlanner planner(settings, make_machine(config.machine), keep);
+  const std::vector<ListedPoint> pts = helix(2000);
+  std::size_t ticks_before_last_piece = 0;
+  for (std::size_t from = 0; from + 1 < pts.size(); from += 63) {
+    steadyfeed::Run piece;
+    piece.kind = RunKind::extrusion;
+    for (std::size_t i = from; i < std::min(from + 64, pts.size()); ++i) {
+      RunVertex v;
+      v.position = pts[i].position;
+      v.line = pts[i].line;
+      v.feed = 40;
+      v.feed_given = true;
+      piece.vertices.push_back(v);
+    }
+    piece.continues = from + 64 < pts.size();
+    if (!piece.continues) ticks_before_last_piece = keep.ticks.size();
+    planner.on_run(std::move(piece));
+  }
+  ASSERT_EQ(keep.runs.size(), 1u);
+  EXPECT_EQ(keep.runs[0].vertices, pts.size());
+  EXPECT_GT(ticks_before_last_piece, keep.ticks.size() * 9 / 10);
+  const Keep whole = plan_points(config, 0, pts);
+  expect_same_stream(whole, keep, 1e-9);
+}
+
+// The reader's pieces of a run join to the run read whole.
+TEST(GcodePieces, JoinToTheWholeRun) {
+  const std::string text = corpus_head("slicer/gcode-preview/benchy.gcode", 30000);
+  const auto read = [&](std::size_t chunk) {
+    ParseOptions options;
+    options.run_chunk_vertices = chunk;
+    std::istringstream in(text);
+    return read_gcode(in, "benchy.gcode", options);
+  };
+  const GcodeProgram whole = read(0), pieces = read(7);
+  std::vector<steadyfeed::Run> joined;
+  bool open = false;
+  for (const steadyfeed::Run& piece : pieces.runs) {
+    if (open) {
+      ASSERT_EQ(joined.back().kind, piece.kind);
+      ASSERT_EQ(joined.back().vertices.back().position, piece.vertices.front().position);
+      ASSERT_EQ(joined.back().vertices.back().line, piece.vertices.front().line);
+      joined.back().vertices.insert(joined.back().vertices.end(), piece.vertices.begin() + 1,
+                                    piece.vertices.end());
+    } else {
+      joined.push_back(piece);
+    }
+    EXPECT_LE(piece.vertices.size(), 7u);
+    open = piece.continues;
+  }
+  EXPECT_FALSE(open);
+  ASSERT_EQ(joined.size(), whole.runs.size());
+  EXPECT_GT(pieces.runs.size(), 2 * whole.runs.size());
+  for (std::size_t i = 0; i < joined.size(); ++i) {
+    const std::vector<RunVertex>&a = whole.runs[i].vertices, &b = joined[i].vertices;
+    ASSERT_EQ(a.size(), b.size()) << i;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].position, b[k].position);
+      EXPECT_EQ(a[k].e, b[k].e);
+      EXPECT_EQ(a[k].feed, b[k].feed);
+      EXPECT_EQ(a[k].line, b[k].line);
+    }
+  }
+  EXPECT_EQ(whole.summary.runs, pieces.summary.runs);
+  EXPECT_EQ(whole.summary.vertices, pieces.summary.vertices);
+}
+
+}  // namespace
