@@ -1,13 +1,29 @@
 #include "steadyfeed/io/point_list.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 
 #include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed {
 
 std::vector<ListedPoint> read_point_list(std::istream& in, const std::string& file_name) {
+  std::vector<ListedPoint> all;
+  read_point_list(in, file_name, std::numeric_limits<std::size_t>::max(),
+                  [&](std::vector<ListedPoint>& points, bool) {
+                    if (all.empty())
+                      all.swap(points);
+                    else
+                      all.insert(all.end(), points.begin(), points.end());
+                  });
+  return all;
+}
+
+void read_point_list(std::istream& in, const std::string& file_name, std::size_t piece_size,
+                     const std::function<void(std::vector<ListedPoint>&, bool)>& on_piece) {
+  piece_size = std::max<std::size_t>(piece_size, 1);
   std::vector<ListedPoint> points;
   std::string text;
   std::size_t line_no = 0;
@@ -45,10 +61,14 @@ std::vector<ListedPoint> read_point_list(std::istream& in, const std::string& fi
       throw Error(ErrorKind::input,
                   "expected three coordinates x y z, found " + std::to_string(count),
                   SourceLocation{file_name, line_no, 1, text});
+    if (points.size() == piece_size) {
+      on_piece(points, true);
+      points.clear();
+    }
     points.push_back({Eigen::Vector3d(values[0], values[1], values[2]), line_no});
   }
   if (in.bad()) throw Error(ErrorKind::input, "read error", SourceLocation{file_name, 0, 0, ""});
-  return points;
+  on_piece(points, false);
 }
 
 }  // namespace steadyfeed

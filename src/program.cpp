@@ -119,15 +119,17 @@ void ProgramPlanner::on_run(Run&& run) {
     plan_motion(run, false);
 }
 
+RunVertex ProgramPlanner::listed_vertex(const ListedPoint& p) const {
+  RunVertex v;
+  v.position = p.position;
+  v.line = p.line;
+  v.feed = settings_.motion.speed;
+  v.feed_given = true;
+  return v;
+}
+
 void ProgramPlanner::plan_points(const std::vector<ListedPoint>& points) {
-  const auto vertex = [&](const ListedPoint& p) {
-    RunVertex v;
-    v.position = p.position;
-    v.line = p.line;
-    v.feed = settings_.motion.speed;
-    v.feed_given = true;
-    return v;
-  };
+  const auto vertex = [&](const ListedPoint& p) { return listed_vertex(p); };
   const std::size_t window = settings_.window_vertices;
   if (settings_.speed_policy == SpeedPolicy::profile && window > 0 && points.size() > window) {
     // In pieces of one window, each starting at the last one's last point, as the G-code

@@ -148,6 +148,19 @@ void ProgramPlanner::open_run(Run&& run, bool inserted) {
   continue_run(std::move(run));
 }
 
+void ProgramPlanner::plan_points(const std::vector<ListedPoint>& points, bool more) {
+  if (!open_ && !more) return plan_points(points);
+  Run piece;
+  piece.kind = RunKind::extrusion;
+  piece.continues = more;
+  if (open_) piece.vertices.push_back(open_->buffer.vertices.back());
+  for (const ListedPoint& p : points) piece.vertices.push_back(listed_vertex(p));
+  if (open_)
+    continue_run(std::move(piece));
+  else
+    open_run(std::move(piece), false);
+}
+
 void ProgramPlanner::continue_run(Run&& run) {
   OpenRun& o = *open_;
   const bool final = !run.continues;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,9 +11,9 @@
 #include <memory>
 #include <vector>
 
-#include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/io/machine_import.hpp"
 #include "steadyfeed/io/point_list.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed::cli {
 
@@ -186,9 +187,12 @@ std::optional<GcodeSummary> feed_input(const std::string& input, InputKind kind,
         throw Error(ErrorKind::input,
                     std::string("cannot open point list: ") + std::strerror(errno),
                     SourceLocation{input, 0, 0, ""});
-      std::vector<ListedPoint> points = read_point_list(in, input);
-      for (ListedPoint& p : points) p.position += options.translate;
-      planner.plan_points(points);
+      // A piece at a time: a list of any length is held one window at a time.
+      const std::size_t piece = std::max<std::size_t>(planner.settings().window_vertices, 1024);
+      read_point_list(in, input, piece, [&](std::vector<ListedPoint>& points, bool more) {
+        for (ListedPoint& p : points) p.position += options.translate;
+        planner.plan_points(points, more);
+      });
       return std::nullopt;
     }
     case InputKind::gcode_stdin: {

@@ -9,6 +9,7 @@ add_executable(steadyfeed_bench
   bench_tick.cpp
   bench_path.cpp
   bench_kdl.cpp
+  bench_window.cpp
 )
 target_link_libraries(steadyfeed_bench PRIVATE steadyfeed::steadyfeed benchmark::benchmark_main)
 # The KDL config file defines variables, not an imported target.

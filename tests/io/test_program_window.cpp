@@ -3,7 +3,9 @@
 // statistics, on a vase-mode helix, on near-reversals inside windows and on slicer files; and
 // the G-code reader's pieces of a long run, which join to the run read whole.
 #include <gtest/gtest.h>
+#include <malloc.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -12,6 +14,8 @@
 #include <vector>
 
 #include "steadyfeed/io/gcode.hpp"
+#include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/io/point_list.hpp"
 #include "steadyfeed/io/program.hpp"
 
 namespace {
@@ -278,6 +282,52 @@ TEST(ProgramWindow, SetpointsLeaveBeforeTheRunEnds) {
   expect_same_stream(whole, keep, 1e-9);
 }
 
+// Counts ticks and samples the heap in use every 1000 ticks (glibc's mallinfo2) [bytes].
+struct HeapSampler final : TickSink {
+  std::uint64_t ticks = 0;
+  std::size_t peak = 0;
+  void on_tick(const TickRecord&) override {
+    if (ticks++ % 1000 != 0) return;
+    const struct mallinfo2 m = mallinfo2();
+    peak = std::max(peak, m.uordblks + m.hblkhd);
+  }
+};
+
+// The heap a helix of n vertices holds while its setpoints stream, pushed in pieces of 256
+// points generated as they go, so that nothing but the planner holds the run [bytes].
+std::size_t streaming_heap(std::size_t n, std::size_t window) {
+  Config config = default_config();
+  config.planner.motion.speed = 40;
+  config.planner.speed_overrides_feed = true;
+  ProgramSettings settings = program_settings(config, "helix.xyz");
+  settings.window_vertices = window;
+  HeapSampler sink;
+  ProgramPlanner planner(settings, make_machine(config.machine), sink);
+  std::vector<ListedPoint> piece;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * static_cast<double>(i) / 200;
+    piece.push_back({{30 * std::cos(a), 30 * std::sin(a), 0.2 + 0.02 * i / 200.0}, i + 1});
+    if (piece.size() == 256 || i + 1 == n) {
+      planner.plan_points(piece, i + 1 < n);
+      piece.clear();
+    }
+  }
+  return sink.peak;
+}
+
+TEST(ProgramWindow, MemoryDoesNotGrowWithTheRun) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the sanitizer's allocator keeps freed blocks in quarantine";
+#endif
+  const std::size_t whole_short = streaming_heap(2000, 0), whole_long = streaming_heap(8000, 0);
+  if (whole_long == 0) GTEST_SKIP() << "mallinfo2 sees no heap (a sanitizer's allocator)";
+  // The measure sees a run held whole: four times the vertices, about four times the heap.
+  EXPECT_GT(whole_long, 3 * whole_short);
+  const std::size_t short_run = streaming_heap(2000, 256), long_run = streaming_heap(8000, 256);
+  EXPECT_LT(long_run, short_run * 12 / 10 + 100000);
+  EXPECT_LT(long_run, whole_long / 2);
+}
+
 // The reader's pieces of a run join to the run read whole.
 TEST(GcodePieces, JoinToTheWholeRun) {
   const std::string text = corpus_head("slicer/gcode-preview/benchy.gcode", 30000);
@@ -318,6 +368,45 @@ TEST(GcodePieces, JoinToTheWholeRun) {
   }
   EXPECT_EQ(whole.summary.runs, pieces.summary.runs);
   EXPECT_EQ(whole.summary.vertices, pieces.summary.vertices);
+}
+
+// A point list read in pieces gives the points read whole, in pieces of the size asked for.
+TEST(PointListPieces, JoinToTheWholeList) {
+  std::string text = "# a helix\n\n";
+  for (std::size_t i = 0; i < 20; ++i)
+    text += std::to_string(i) + ", " + std::to_string(0.5 * i) + "\t+1e-1  # point\n";
+  std::istringstream whole_in(text), pieces_in(text);
+  const std::vector<ListedPoint> whole = read_point_list(whole_in, "list.xyz");
+  ASSERT_EQ(whole.size(), 20u);
+  std::vector<ListedPoint> joined;
+  std::vector<bool> more;
+  read_point_list(pieces_in, "list.xyz", 6, [&](std::vector<ListedPoint>& points, bool m) {
+    EXPECT_LE(points.size(), 6u);
+    joined.insert(joined.end(), points.begin(), points.end());
+    more.push_back(m);
+  });
+  EXPECT_EQ(more, (std::vector<bool>{true, true, true, false}));
+  ASSERT_EQ(joined.size(), whole.size());
+  for (std::size_t i = 0; i < whole.size(); ++i) {
+    EXPECT_EQ(joined[i].position, whole[i].position);
+    EXPECT_EQ(joined[i].line, whole[i].line);
+  }
+  EXPECT_EQ(whole[0].line, 3u);
+  EXPECT_EQ(whole[19].position, Eigen::Vector3d(19, 9.5, 0.1));
+}
+
+// A bad line stops the reading there, after the pieces before it.
+TEST(PointListPieces, BadLineNamesItsLine) {
+  std::istringstream in("0 0 0\n1 0 0\n2 0 0\n3 0 0\n4 x 0\n5 0 0\n");
+  std::size_t handed = 0;
+  try {
+    read_point_list(in, "list.xyz", 2, [&](std::vector<ListedPoint>& p, bool) { handed += p.size(); });
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where().line, 5u);
+    EXPECT_EQ(e.where().column, 3u);
+  }
+  EXPECT_EQ(handed, 2u);  // the first piece; the second (points 3 and 4) was still open
 }
 
 }  // namespace

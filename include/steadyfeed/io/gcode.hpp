@@ -194,7 +194,8 @@ class RunSink {
   virtual void on_warning(const Warning& warning) { (void)warning; }
 };
 
-// Streaming G-code reader: memory grows with the vertices of the open run, not with the file.
+// Streaming G-code reader: memory grows with the vertices of the open run, not with the file,
+// and with ParseOptions::run_chunk_vertices not even with the run.
 //
 // Example:
 //   struct Count : steadyfeed::RunSink { void on_run(steadyfeed::Run&& r) override { ++n; }

@@ -2,7 +2,9 @@
 // Program planning: the runs of a G-code file (or one point list) in, one record per servo tick
 // out. Each run is built into smoothed paths, stepped from rest to rest and mapped to joint
 // setpoints; time is continuous over the whole program. Planning time: allocates and may throw
-// steadyfeed::Error. Memory grows with the vertices of the run being planned, not with the file.
+// steadyfeed::Error. Memory does not grow with the file; with the profile policy it does not grow
+// with a run either: a run longer than ProgramSettings::window_vertices is planned through a
+// window that moves along it (program_window.cpp), and the other policies hold the run whole.
 //
 // Example:
 //   struct Print : steadyfeed::TickSink {
@@ -35,6 +37,11 @@
 //   without motion) is preceded by a straight travel there, with a warning.
 // - A run that cannot be built (fewer than two distinct points) is skipped with a warning. A
 //   vertex or tick outside the workspace throws Error(workspace) naming the G-code line.
+// - A windowed run gives the setpoints of the run planned whole (window_vertices = 0) to within
+//   rounding, except where a ramp broke a limit near a hand-over: the acceleration the repair
+//   rounds of run_speed_plan.hpp settle on depends on the profile of the round that found the
+//   break, which a window sees differently (on the heads of benchy and bp_case, one run in a
+//   thousand, by at most 1e-5 mm); every limit holds either way.
 
 #include <Eigen/Core>
 #include <array>
@@ -225,6 +232,9 @@ class ProgramPlanner final : public RunSink {
 
   // Plans a point list as one extrusion run with e = 0 (lines are point-list lines).
   void plan_points(const std::vector<ListedPoint>& points);
+  // The same for a list handed over in pieces (read_point_list() with a piece size), `more`
+  // true on every piece but the last: setpoints leave as the pieces come.
+  void plan_points(const std::vector<ListedPoint>& points, bool more);
 
   // Totals so far.
   const ProgramTotals& totals() const noexcept { return totals_; }
@@ -249,6 +259,7 @@ class ProgramPlanner final : public RunSink {
     std::int64_t last = std::numeric_limits<std::int64_t>::max();
   };
   void warn(std::size_t line, std::string message);
+  RunVertex listed_vertex(const ListedPoint& p) const;
   // Builds the paths of a run's polyline split at the run vertices `stops` (sorted, inner), each
   // piece from rest to rest; returns the diagnostics summed over the pieces. Throws as
   // build_paths().

@@ -1,0 +1,98 @@
+// Long runs through the moving window (ProgramSettings::window_vertices): the vase-mode
+// helix pushed in a piece at a time, as planner_cli reads a point list. Per vertex and per tick
+// (time over vertices or ticks pushed through), the time to the first setpoint, and the heap
+// in use (glibc's mallinfo2, sampled every 10^4 ticks), which must not grow with the run.
+#include <benchmark/benchmark.h>
+#include <malloc.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "steadyfeed/io/program.hpp"
+
+namespace {
+
+using namespace steadyfeed;
+
+// Counts ticks and samples the heap in use; optionally stops the planner at the first tick by
+// throwing.
+struct CountTicks final : TickSink {
+  std::uint64_t ticks = 0;
+  std::size_t heap_peak = 0;  // [bytes]
+  bool stop_at_first = false;
+  struct First {};
+  void on_tick(const TickRecord&) override {
+    if (ticks++ % 10000 == 0) {
+      const struct mallinfo2 m = mallinfo2();
+      heap_peak = std::max(heap_peak, m.uordblks + m.hblkhd);
+    }
+    if (stop_at_first) throw First{};
+  }
+};
+
+ListedPoint helix_point(std::size_t i) {
+  const double a = 2 * M_PI * static_cast<double>(i) / 200;
+  return {{30 * std::cos(a), 30 * std::sin(a), 0.2 + 0.02 * static_cast<double>(i) / 200}, i + 1};
+}
+
+ProgramSettings helix_settings(std::size_t window) {
+  Config config = default_config();
+  config.planner.motion.speed = 40;
+  config.planner.speed_overrides_feed = true;
+  ProgramSettings settings = program_settings(config, "helix.xyz");
+  settings.window_vertices = window;
+  return settings;
+}
+
+// Pushes an n-vertex helix in pieces of 1024 points, generated as they go.
+void push_helix(ProgramPlanner& planner, std::size_t n) {
+  std::vector<ListedPoint> piece;
+  for (std::size_t i = 0; i < n; ++i) {
+    piece.push_back(helix_point(i));
+    if (piece.size() == 1024 || i + 1 == n) {
+      planner.plan_points(piece, i + 1 < n);
+      piece.clear();
+    }
+  }
+}
+
+// Arg: vertices. Items are vertices; the tick rate is a counter.
+void BM_window_helix(benchmark::State& state) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  const Machine machine = make_machine(default_config().machine);
+  std::uint64_t ticks = 0;
+  std::size_t heap = 0;
+  for (auto _ : state) {
+    CountTicks sink;
+    ProgramPlanner planner(helix_settings(1024), machine, sink);
+    push_helix(planner, n);
+    ticks += sink.ticks;
+    heap = std::max(heap, sink.heap_peak);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(n));
+  state.counters["ticks_per_s"] =
+      benchmark::Counter(static_cast<double>(ticks), benchmark::Counter::kIsRate);
+  state.counters["heap_MB"] = static_cast<double>(heap) / 1e6;
+}
+BENCHMARK(BM_window_helix)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+// Time from the first push to the first setpoint of a 10^6-vertex helix (the planner is stopped
+// there, so the rest of the helix is never generated).
+void BM_window_first_setpoint(benchmark::State& state) {
+  const Machine machine = make_machine(default_config().machine);
+  for (auto _ : state) {
+    CountTicks sink;
+    sink.stop_at_first = true;
+    ProgramPlanner planner(helix_settings(1024), machine, sink);
+    try {
+      push_helix(planner, 1000000);
+    } catch (const CountTicks::First&) {
+    }
+    if (sink.ticks != 1) state.SkipWithError("no setpoint");
+  }
+}
+BENCHMARK(BM_window_first_setpoint)->Unit(benchmark::kMillisecond);
+
+}  // namespace
