@@ -42,3 +42,8 @@ steadyfeed_set_warnings(example_delta_circle)
 add_executable(example_tick_api examples/example_tick_api.cpp)
 target_link_libraries(example_tick_api PRIVATE steadyfeed::core)
 steadyfeed_set_warnings(example_tick_api)
+
+# Example: host code that pushes a long run in pieces and takes one setpoint per servo tick.
+add_executable(example_stream examples/example_stream.cpp)
+target_link_libraries(example_stream PRIVATE steadyfeed::steadyfeed)
+steadyfeed_set_warnings(example_stream)

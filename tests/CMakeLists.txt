@@ -115,6 +115,14 @@ add_test(NAME core_headers_include_no_strings
   COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${PROJECT_SOURCE_DIR}/include/steadyfeed/core
           -P ${CMAKE_CURRENT_SOURCE_DIR}/core/check_core_includes.cmake)
 
+# The streaming example's queue stays within its mark (5000) and two windows' setpoints (about
+# 2 x 1024 x 24) over a 20000-vertex helix of 471199 setpoints.
+if(TARGET example_stream)
+  add_test(NAME example_stream COMMAND example_stream)
+  set_tests_properties(example_stream PROPERTIES
+    PASS_REGULAR_EXPRESSION "471199 setpoints; the queue was never above [1-5]?[0-9][0-9][0-9][0-9]\n")
+endif()
+
 # The README's library example runs to the end of its path.
 if(TARGET example_tick_api)
   add_test(NAME example_tick_api COMMAND example_tick_api)
