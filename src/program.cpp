@@ -386,7 +386,8 @@ void ProgramPlanner::plan_and_step_path(const K& kinematics, const PlannedPath& 
     if (p.choice.acceleration > 0) path_motion.acceleration = p.choice.acceleration;
   }
   map.rewind();
-  step_path(kinematics, p.path, path_motion, profiled ? &plan : nullptr, map, run, s_offset, stats);
+  step_path(kinematics, p.path, path_motion, profiled ? &plan : nullptr, map, run, s_offset, stats,
+            TickRange{});
   stats.speed_used =
       stats.speed_used > 0 ? std::min(stats.speed_used, path_motion.speed) : path_motion.speed;
 }

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "steadyfeed/io/gcode.hpp"
-#include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/io/point_list.hpp"
 #include "steadyfeed/io/program.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace {
 
@@ -229,15 +229,20 @@ TEST(ProgramWindow, SlicerFilesEqualTheWholeRun) {
     std::size_t lines;
     Eigen::Vector3d offset;
   };
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr std::size_t scale = 4;  // a quarter under the sanitizers, whose run is timed
+#else
+  constexpr std::size_t scale = 1;
+#endif
   const Case cases[] = {
-      {"slicer/gcode-preview/benchy.gcode", 30000, {-90, -90, 0}},
-      {"slicer/OctoPrint/bp_case.gcode", 20000, {-64, -59, 0}},
+      {"slicer/gcode-preview/benchy.gcode", 30000 / scale, {-90, -90, 0}},
+      {"slicer/OctoPrint/bp_case.gcode", 20000 / scale, {-64, -59, 0}},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.file);
     const std::string text = corpus_head(c.file, c.lines);
     const Keep whole = plan_gcode(default_config(), 0, text, c.offset);
-    ASSERT_GT(whole.runs.size(), 1000u);
+    ASSERT_GT(whole.runs.size(), 1000u / scale);
     const Keep windowed = plan_gcode(default_config(), 16, text, c.offset);
     // One run in a thousand may settle on another lowered acceleration (expect_same_stream).
     expect_same_stream(whole, windowed, 1e-9, whole.runs.size() / 1000);
@@ -400,7 +405,8 @@ TEST(PointListPieces, BadLineNamesItsLine) {
   std::istringstream in("0 0 0\n1 0 0\n2 0 0\n3 0 0\n4 x 0\n5 0 0\n");
   std::size_t handed = 0;
   try {
-    read_point_list(in, "list.xyz", 2, [&](std::vector<ListedPoint>& p, bool) { handed += p.size(); });
+    read_point_list(in, "list.xyz", 2,
+                    [&](std::vector<ListedPoint>& p, bool) { handed += p.size(); });
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(e.where().line, 5u);

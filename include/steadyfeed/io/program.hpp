@@ -253,7 +253,8 @@ class ProgramPlanner final : public RunSink {
   struct Window;
   struct OpenRun;
   // Local ticks of a path's stepper that are streamed, [first, last]: a window handed over
-  // from the previous one computes its ticks up to `first` without streaming them.
+  // from the previous one computes its ticks up to `first` without streaming them. (Not a
+  // default argument inside this class: clang needs the initializers complete there.)
   struct TickRange {
     std::int64_t first = 0;
     std::int64_t last = std::numeric_limits<std::int64_t>::max();
@@ -332,7 +333,7 @@ class ProgramPlanner final : public RunSink {
   template <typename K>
   void step_path(const K& kinematics, const Path& path, const MotionSettings& motion,
                  const RunSpeedPlan* plan, PathMap& map, const Run& run, double s_offset,
-                 RunStats& stats, TickRange range = {});
+                 RunStats& stats, TickRange range);
   // Long runs through a moving window (program_window.cpp).
   void open_run(Run&& run, bool inserted);
   void continue_run(Run&& run);
