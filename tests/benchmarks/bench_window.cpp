@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "helix.hpp"
 #include "steadyfeed/io/program.hpp"
 
 namespace {
@@ -32,32 +33,6 @@ struct CountTicks final : TickSink {
   }
 };
 
-ListedPoint helix_point(std::size_t i) {
-  const double a = 2 * M_PI * static_cast<double>(i) / 200;
-  return {{30 * std::cos(a), 30 * std::sin(a), 0.2 + 0.02 * static_cast<double>(i) / 200}, i + 1};
-}
-
-ProgramSettings helix_settings(std::size_t window) {
-  Config config = default_config();
-  config.planner.motion.speed = 40;
-  config.planner.speed_overrides_feed = true;
-  ProgramSettings settings = program_settings(config, "helix.xyz");
-  settings.window_vertices = window;
-  return settings;
-}
-
-// Pushes an n-vertex helix in pieces of 1024 points, generated as they go.
-void push_helix(ProgramPlanner& planner, std::size_t n) {
-  std::vector<ListedPoint> piece;
-  for (std::size_t i = 0; i < n; ++i) {
-    piece.push_back(helix_point(i));
-    if (piece.size() == 1024 || i + 1 == n) {
-      planner.plan_points(piece, i + 1 < n);
-      piece.clear();
-    }
-  }
-}
-
 // Arg: vertices. Items are vertices; the tick rate is a counter.
 void BM_window_helix(benchmark::State& state) {
   const std::size_t n = static_cast<std::size_t>(state.range(0));
@@ -66,8 +41,8 @@ void BM_window_helix(benchmark::State& state) {
   std::size_t heap = 0;
   for (auto _ : state) {
     CountTicks sink;
-    ProgramPlanner planner(helix_settings(1024), machine, sink);
-    push_helix(planner, n);
+    ProgramPlanner planner(test::helix_settings(1024), machine, sink);
+    test::push_helix(planner, n, 1024);
     ticks += sink.ticks;
     heap = std::max(heap, sink.heap_peak);
   }
@@ -85,9 +60,9 @@ void BM_window_first_setpoint(benchmark::State& state) {
   for (auto _ : state) {
     CountTicks sink;
     sink.stop_at_first = true;
-    ProgramPlanner planner(helix_settings(1024), machine, sink);
+    ProgramPlanner planner(test::helix_settings(1024), machine, sink);
     try {
-      push_helix(planner, 1000000);
+      test::push_helix(planner, 1000000, 1024);
     } catch (const CountTicks::First&) {
     }
     if (sink.ticks != 1) state.SkipWithError("no setpoint");

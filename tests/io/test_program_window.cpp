@@ -9,10 +9,12 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "helix.hpp"
 #include "steadyfeed/io/gcode.hpp"
 #include "steadyfeed/io/point_list.hpp"
 #include "steadyfeed/io/program.hpp"
@@ -52,13 +54,9 @@ struct Translate final : RunSink {
   void on_warning(const Warning& w) override { next->on_warning(w); }
 };
 
-// The vase-mode spiral: radius 30 mm, 200 vertices a turn, rising 0.02 mm a turn.
 std::vector<ListedPoint> helix(std::size_t n) {
   std::vector<ListedPoint> points;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = 2 * M_PI * static_cast<double>(i) / 200;
-    points.push_back({{30 * std::cos(a), 30 * std::sin(a), 0.2 + 0.02 * i / 200.0}, i + 1});
-  }
+  for (std::size_t i = 0; i < n; ++i) points.push_back(test::helix_point(i));
   return points;
 }
 
@@ -171,14 +169,12 @@ void expect_same_runs(const Keep& whole, const Keep& windowed, double tol = 1e-9
   }
 }
 
-TEST(ProgramWindow, HelixEqualsTheWholeRunOnADelta) {
-  Config config = default_config();
-  config.planner.motion.speed = 40;
-  config.planner.speed_overrides_feed = true;
-  const std::vector<ListedPoint> pts = helix(3000);
+// `pts` planned with each of `windows` against the whole run.
+void expect_windows_match(const Config& config, const std::vector<ListedPoint>& pts,
+                          std::initializer_list<std::size_t> windows) {
   const Keep whole = plan_points(config, 0, pts);
   ASSERT_EQ(whole.runs.size(), 1u);
-  for (const std::size_t window : {16, 100, 1024}) {
+  for (const std::size_t window : windows) {
     SCOPED_TRACE("window " + std::to_string(window));
     const Keep windowed = plan_points(config, window, pts);
     expect_same_stream(whole, windowed, 1e-9);
@@ -186,16 +182,19 @@ TEST(ProgramWindow, HelixEqualsTheWholeRunOnADelta) {
   }
 }
 
+TEST(ProgramWindow, HelixEqualsTheWholeRunOnADelta) {
+  Config config = default_config();
+  config.planner.motion.speed = 40;
+  config.planner.speed_overrides_feed = true;
+  expect_windows_match(config, helix(3000), {16, 100, 1024});
+}
+
 TEST(ProgramWindow, HelixEqualsTheWholeRunOnACartesianMachine) {
   Config config = default_config();
   config.machine.kinematics = Kinematics::cartesian;
   config.planner.motion.speed = 200;
   config.planner.speed_overrides_feed = true;
-  const std::vector<ListedPoint> pts = helix(2000);
-  const Keep whole = plan_points(config, 0, pts);
-  const Keep windowed = plan_points(config, 64, pts);
-  expect_same_stream(whole, windowed, 1e-9);
-  expect_same_runs(whole, windowed);
+  expect_windows_match(config, helix(2000), {64});
 }
 
 // Near-reversals split a run into paths from rest to rest; windows begin at those stops.
@@ -211,14 +210,8 @@ TEST(ProgramWindow, ReversalsInsideWindowsEqualTheWholeRun) {
       pts.push_back({{x - 15, y, 1.0}, line++});
     }
   }
-  const Keep whole = plan_points(config, 0, pts);
-  ASSERT_GT(whole.runs[0].stops, 5u);
-  for (const std::size_t window : {16, 40, 128}) {
-    SCOPED_TRACE("window " + std::to_string(window));
-    const Keep windowed = plan_points(config, window, pts);
-    expect_same_stream(whole, windowed, 1e-9);
-    expect_same_runs(whole, windowed);
-  }
+  ASSERT_GT(plan_points(config, 0, pts).runs[0].stops, 5u);
+  expect_windows_match(config, pts, {16, 40, 128});
 }
 
 // Slicer output: thousands of short runs, tight corners and feeds of their own; windows of 16
@@ -301,22 +294,10 @@ struct HeapSampler final : TickSink {
 // The heap a helix of n vertices holds while its setpoints stream, pushed in pieces of 256
 // points generated as they go, so that nothing but the planner holds the run [bytes].
 std::size_t streaming_heap(std::size_t n, std::size_t window) {
-  Config config = default_config();
-  config.planner.motion.speed = 40;
-  config.planner.speed_overrides_feed = true;
-  ProgramSettings settings = program_settings(config, "helix.xyz");
-  settings.window_vertices = window;
   HeapSampler sink;
-  ProgramPlanner planner(settings, make_machine(config.machine), sink);
-  std::vector<ListedPoint> piece;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = 2 * M_PI * static_cast<double>(i) / 200;
-    piece.push_back({{30 * std::cos(a), 30 * std::sin(a), 0.2 + 0.02 * i / 200.0}, i + 1});
-    if (piece.size() == 256 || i + 1 == n) {
-      planner.plan_points(piece, i + 1 < n);
-      piece.clear();
-    }
-  }
+  ProgramPlanner planner(test::helix_settings(window), make_machine(default_config().machine),
+                         sink);
+  test::push_helix(planner, n, 256);
   return sink.peak;
 }
 
