@@ -3,6 +3,8 @@
 // above (XY) or from the front (XZ). Parsed from the --plot-* options.
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -37,9 +39,13 @@ class LayerTracker {
  public:
   // One tick; returns the index of its layer (-1 before the first extrusion) [-].
   long add(const TickRecord& r) noexcept {
-    // Every tick of an extrusion run counts, its first (at rest, where the travel before it
-    // ended) too: that one is already at the new layer's z.
-    if (r.kind == RunKind::extrusion && (index_ < 0 || std::abs(r.position.z() - z_) > 1e-6)) {
+    if (r.kind != RunKind::extrusion) return index_;
+    // A layer starts where an extrusion run starts at another z, its first tick (at rest,
+    // where the travel before it ended) being already there; a run whose z changes along it
+    // (a vase-mode spiral, one run to the last layer) stays in the layer it started in.
+    const bool new_run = r.run != run_;
+    run_ = r.run;
+    if (index_ < 0 || (new_run && std::abs(r.position.z() - z_) > 1e-6)) {
       ++index_;
       z_ = r.position.z();
     }
@@ -52,6 +58,7 @@ class LayerTracker {
  private:
   long index_ = -1;
   double z_ = 0;
+  std::uint64_t run_ = std::numeric_limits<std::uint64_t>::max();  // of the last extrusion tick
 };
 
 // One line for the plot's title: "whole print", "layer 12 (z = 2.6 mm)", "t = 10 .. 20 s".

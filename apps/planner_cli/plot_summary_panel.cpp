@@ -61,7 +61,7 @@ void totals(std::string& svg, const PlotCollector& c, const PlotContext& ctx, do
       "Shown:",
       fmt::format("{} ticks, {} above the acceleration limit", c.ticks(), c.over_limit()),
       fmt::format("peak speed {:.4g} mm/s, peak |qdd| {:.4g} mm/s^2", c.peak_speed(), peak_a),
-      fmt::format("{} layers in the print", c.layers()),
+      fmt::format("layers in the print: {}", c.layers()),
   };
   for (const std::string& line : lines) {
     const bool head = line.back() == ':';

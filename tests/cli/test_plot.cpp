@@ -300,6 +300,23 @@ TEST(PlotSelection, LayerShowsOnlyThatLayersZ) {
   }
 }
 
+// A vase-mode spiral is one extrusion run rising all the way: one layer, not one per tick.
+TEST(PlotSelection, SpiralIsOneLayer) {
+  const fs::path dir = scratch();
+  {
+    std::ofstream list(dir / "spiral.xyz");
+    for (int i = 0; i < 2000; ++i) {
+      const double a = 2 * M_PI * i / 200.0;
+      list << 30 * std::cos(a) << ' ' << 30 * std::sin(a) << ' ' << 0.2 + 0.02 * i / 200.0 << '\n';
+    }
+  }
+  const fs::path svg = dir / "spiral.svg";
+  const auto r = run(sh_quote(dir / "spiral.xyz") + " --format bin -o " + sh_quote(dir / "s.bin") +
+                     " --plot " + sh_quote(svg));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(read_file(svg).find("layers in the print: 1<"), std::string::npos);
+}
+
 TEST(PlotSelection, TimeWindowAndFrontView) {
   const fs::path dir = scratch();
   const fs::path svg = dir / "window.svg";
