@@ -107,6 +107,7 @@ struct ProgramPlanner::OpenRun {
   std::size_t overlap = 0;  // ... of it before the current one's end, 0: end_overlap() [count]
   double lowest_cap = std::numeric_limits<double>::infinity();  // streamed stretches [mm/s]
   bool capped_before = false;  // the last stretch streamed was capped by a limit (record_dips)
+  bool skipped = false;        // nothing of the run could be built
 
   std::int64_t run_tick(std::uint64_t next_tick) const {
     return static_cast<std::int64_t>(next_tick - start_tick);
@@ -150,6 +151,8 @@ void ProgramPlanner::open_run(Run&& run, bool inserted) {
 
 void ProgramPlanner::plan_points(const std::vector<ListedPoint>& points, bool more) {
   if (!open_ && !more) return plan_points(points);
+  if (!open_) listed_ = {totals_.skipped_runs, 0};
+  listed_.points += points.size();
   Run piece;
   piece.kind = RunKind::extrusion;
   piece.continues = more;
@@ -159,6 +162,11 @@ void ProgramPlanner::plan_points(const std::vector<ListedPoint>& points, bool mo
     continue_run(std::move(piece));
   else
     open_run(std::move(piece), false);
+  if (!more && totals_.skipped_runs != listed_.skipped)
+    throw Error(ErrorKind::input,
+                "a point list needs at least two distinct points, got " +
+                    std::to_string(listed_.points) + " points",
+                SourceLocation{settings_.file_name, 0, 0, ""});
 }
 
 void ProgramPlanner::continue_run(Run&& run) {
@@ -212,6 +220,10 @@ void ProgramPlanner::close_run() {
       plan_extruder(run);
     else
       plan_motion(run, o->inserted);
+    return;
+  }
+  if (o->skipped) {
+    --next_run_;  // as a whole run that cannot be built, it takes no index
     return;
   }
   RunStats& stats = o->stats;
@@ -388,6 +400,34 @@ bool ProgramPlanner::hand_over(const K& kinematics, std::unique_ptr<Window>& nex
   return false;
 }
 
+// Plans the window that starts from rest at the first vertex held, up to run vertex `last`.
+// Vertices that cannot be built into a path (all at one point) are waited on while more may
+// come; at the run's end they are skipped as a whole run would be (a warning), or end the run
+// after what was streamed. Returns whether a window was planned.
+template <typename K>
+bool ProgramPlanner::start_window(const K& kinematics, std::size_t last, bool final) {
+  OpenRun& o = *open_;
+  try {
+    o.cur = plan_window(kinematics, o.base, last);
+  } catch (const Error& error) {
+    if (error.kind() != ErrorKind::input) throw;
+    if (!final) {
+      o.size = 2 * (last - o.base + 1);  // wait for more vertices
+      return false;
+    }
+    if (o.stats.ticks == 0) {
+      o.skipped = true;
+      ++totals_.skipped_runs;
+      warn(o.stats.first_line, std::string("skipped a ") + to_string(o.buffer.kind) +
+                                   " run that cannot be built: " + error.message());
+    }
+    return false;
+  }
+  o.cur->origin = o.run_tick(next_tick_);
+  o.cur->s_origin = o.s_end;
+  return true;
+}
+
 template <typename K>
 void ProgramPlanner::advance_window(const K& kinematics, bool final) {
   OpenRun& o = *open_;
@@ -396,9 +436,7 @@ void ProgramPlanner::advance_window(const K& kinematics, bool final) {
     const std::size_t held_last = o.base + o.buffer.vertices.size() - 1;
     if (!o.cur) {
       if (!final && held_last - o.base + 1 < o.size) return;
-      o.cur = plan_window(kinematics, o.base, std::min(held_last, o.base + o.size - 1));
-      o.cur->origin = o.run_tick(next_tick_);
-      o.cur->s_origin = o.s_end;
+      if (!start_window(kinematics, std::min(held_last, o.base + o.size - 1), final)) return;
     }
     Window& cur = *o.cur;
     const std::size_t n = cur.paths.size();
@@ -431,8 +469,13 @@ void ProgramPlanner::advance_window(const K& kinematics, bool final) {
     const std::size_t start = std::max(cur.last > o.overlap ? cur.last - o.overlap : 0, low);
     const std::size_t want = start + o.size - 1;
     if (want > held_last && !final) return;
-    std::unique_ptr<Window> next = plan_window(kinematics, start, std::min(want, held_last));
-    if (hand_over(kinematics, next)) {
+    std::unique_ptr<Window> next;
+    try {
+      next = plan_window(kinematics, start, std::min(want, held_last));
+    } catch (const Error& error) {  // its vertices all at one point: a longer overlap helps
+      if (error.kind() != ErrorKind::input) throw;
+    }
+    if (next && hand_over(kinematics, next)) {
       o.buffer.vertices.erase(
           o.buffer.vertices.begin(),
           o.buffer.vertices.begin() + static_cast<std::ptrdiff_t>(next->first - o.base));

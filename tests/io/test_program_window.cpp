@@ -214,6 +214,38 @@ TEST(ProgramWindow, ReversalsInsideWindowsEqualTheWholeRun) {
   expect_windows_match(config, pts, {16, 40, 128});
 }
 
+// Points that build no path: a long stretch of one repeated point inside a run (merged, as
+// in the whole run), and a long run of nothing but one point (skipped with the whole run's
+// warning; a point list of it is an error).
+TEST(ProgramWindow, RepeatedPointsAsInTheWholeRun) {
+  Config config = default_config();
+  config.planner.motion.speed = 40;
+  config.planner.speed_overrides_feed = true;
+  std::vector<ListedPoint> pts = helix(300);
+  for (std::size_t i = 0; i < 700; ++i) pts.push_back({pts.back().position, pts.size() + 1});
+  for (std::size_t i = 300; i < 600; ++i)
+    pts.push_back({test::helix_point(i).position, pts.size() + 1});
+  expect_windows_match(config, pts, {16, 64});
+
+  const std::vector<ListedPoint> same(3000, ListedPoint{{1, 2, 3}, 1});
+  for (const std::size_t window : {0, 64}) {
+    ProgramSettings settings = program_settings(config, "same.xyz");
+    settings.window_vertices = window;
+    Keep keep;
+    ProgramPlanner planner(settings, make_machine(config.machine), keep);
+    EXPECT_THROW(
+        {
+          for (std::size_t from = 0; from < same.size(); from += 500)
+            planner.plan_points({same.begin() + from, same.begin() + from + 500},
+                                from + 500 < same.size());
+        },
+        Error);
+    EXPECT_EQ(planner.totals().skipped_runs, 1u);
+    EXPECT_EQ(planner.totals().runs, 0u);
+    EXPECT_EQ(keep.warnings, 1u);
+  }
+}
+
 // Slicer output: thousands of short runs, tight corners and feeds of their own; windows of 16
 // vertices hand over inside nearly every perimeter.
 TEST(ProgramWindow, SlicerFilesEqualTheWholeRun) {

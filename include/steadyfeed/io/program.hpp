@@ -342,6 +342,8 @@ class ProgramPlanner final : public RunSink {
   template <typename K>
   void advance_window(const K& kinematics, bool final);
   template <typename K>
+  bool start_window(const K& kinematics, std::size_t last, bool final);
+  template <typename K>
   std::unique_ptr<Window> plan_window(const K& kinematics, std::size_t first,
                                       std::size_t last) const;
   template <typename K>
@@ -368,6 +370,11 @@ class ProgramPlanner final : public RunSink {
   Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
   double last_e_ = 0;
   std::unique_ptr<OpenRun> open_;  // the run being planned window by window, if any
+  // A point list coming in pieces: skipped runs before it, points so far [count].
+  struct ListedPieces {
+    std::uint64_t skipped = 0;
+    std::size_t points = 0;
+  } listed_;
 };
 
 }  // namespace steadyfeed
