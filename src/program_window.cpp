@@ -112,6 +112,13 @@ struct ProgramPlanner::OpenRun {
   std::int64_t run_tick(std::uint64_t next_tick) const {
     return static_cast<std::int64_t>(next_tick - start_tick);
   }
+  // Lets go of the vertices before run vertex v, which no window needs any more.
+  void drop_before(std::size_t v) {
+    const auto count = static_cast<std::ptrdiff_t>(v - base);
+    buffer.vertices.erase(buffer.vertices.begin(), buffer.vertices.begin() + count);
+    length.erase(length.begin(), length.begin() + count);
+    base = v;
+  }
 };
 
 // Here, where OpenRun is complete.
@@ -431,7 +438,6 @@ bool ProgramPlanner::start_window(const K& kinematics, std::size_t last, bool fi
 template <typename K>
 void ProgramPlanner::advance_window(const K& kinematics, bool final) {
   OpenRun& o = *open_;
-  const std::size_t max_size = settings_.window_vertices;
   for (;;) {
     const std::size_t held_last = o.base + o.buffer.vertices.size() - 1;
     if (!o.cur) {
@@ -439,69 +445,83 @@ void ProgramPlanner::advance_window(const K& kinematics, bool final) {
       if (!start_window(kinematics, std::min(held_last, o.base + o.size - 1), final)) return;
     }
     Window& cur = *o.cur;
-    const std::size_t n = cur.paths.size();
-    // Everything before the window's last exact stop is final.
-    for (std::size_t i = 0; i + 1 < n || (final && cur.last == held_last && i < n); ++i) {
-      const TickRange range{i == 0 && cur.entered ? cur.first_tick : 0, TickRange{}.last};
-      step_window_path(kinematics, cur, i, range,
-                       StretchRange{i == 0 && cur.entered ? cur.entry_stretch : 0},
-                       std::numeric_limits<std::size_t>::max());
-    }
-    if (final && cur.last == held_last) {
+    const bool ends_run = final && cur.last == held_last;
+    stream_to_last_stop(kinematics, cur, ends_run);
+    if (ends_run) {
       o.cur.reset();
       return;
     }
-    if (n > 1) {
-      const std::size_t from = cur.first + cur.paths.back().first;
-      o.buffer.vertices.erase(
-          o.buffer.vertices.begin(),
-          o.buffer.vertices.begin() + static_cast<std::ptrdiff_t>(from - o.base));
-      o.length.erase(o.length.begin(),
-                     o.length.begin() + static_cast<std::ptrdiff_t>(from - o.base));
-      o.base = from;
+    if (cur.paths.size() > 1) {  // what follows the last stop starts from rest
+      o.drop_before(cur.first + cur.paths.back().first);
       o.cur.reset();
       continue;
     }
-    // The next window, started `overlap` vertices before this one's end but after its entry.
-    const std::size_t low =
-        cur.entered ? cur.first + cur.stretches[0].vertex[cur.entry_stretch] : cur.first;
-    if (o.overlap == 0) o.overlap = end_overlap(cur);
-    const std::size_t start = std::max(cur.last > o.overlap ? cur.last - o.overlap : 0, low);
-    const std::size_t want = start + o.size - 1;
-    if (want > held_last && !final) return;
-    std::unique_ptr<Window> next;
-    try {
-      next = plan_window(kinematics, start, std::min(want, held_last));
-    } catch (const Error& error) {  // its vertices all at one point: a longer overlap helps
-      if (error.kind() != ErrorKind::input) throw;
-    }
-    if (next && hand_over(kinematics, next)) {
-      o.buffer.vertices.erase(
-          o.buffer.vertices.begin(),
-          o.buffer.vertices.begin() + static_cast<std::ptrdiff_t>(next->first - o.base));
-      o.length.erase(o.length.begin(),
-                     o.length.begin() + static_cast<std::ptrdiff_t>(next->first - o.base));
-      o.base = next->first;
-      o.cur = std::move(next);
-      o.size = std::min(2 * o.size, max_size);
-      o.overlap = 0;
-      continue;
-    }
-    if (start > low) {  // a longer overlap first
-      o.overlap *= 2;
-      continue;
-    }
-    // This window is too short to decide anything: it grows.
-    const std::size_t grown = std::min(cur.last + o.size, held_last);
-    if (grown == cur.last) return;  // only more input can help
-    std::unique_ptr<Window> longer = plan_window(kinematics, cur.first, grown);
-    if (cur.entered)
-      enter(*longer, cur.entry_s, cur.entry_tick, cur.origin + cur.first_tick, cur.entry_stretch);
-    else
-      longer->origin = cur.origin;
-    longer->s_origin = cur.s_origin;
-    o.cur = std::move(longer);
+    if (!next_window(kinematics, held_last, final)) return;
   }
+}
+
+// Streams the paths of `w` before its last exact stop, which nothing after it changes, or all
+// of them when `all` (the window ends the run).
+template <typename K>
+void ProgramPlanner::stream_to_last_stop(const K& kinematics, Window& w, bool all) {
+  const std::size_t n = w.paths.size();
+  for (std::size_t i = 0; i + 1 < n || (all && i < n); ++i) {
+    const bool entered = i == 0 && w.entered;
+    step_window_path(kinematics, w, i, TickRange{entered ? w.first_tick : 0, TickRange{}.last},
+                     StretchRange{entered ? w.entry_stretch : 0},
+                     std::numeric_limits<std::size_t>::max());
+  }
+}
+
+// Plans the next window, started `overlap` vertices before the current one's end (but after its
+// entry), and hands over to it; else asks for a longer overlap, or makes the current window
+// longer. False when only more input can help.
+template <typename K>
+bool ProgramPlanner::next_window(const K& kinematics, std::size_t held_last, bool final) {
+  OpenRun& o = *open_;
+  const Window& cur = *o.cur;
+  const std::size_t low =
+      cur.entered ? cur.first + cur.stretches[0].vertex[cur.entry_stretch] : cur.first;
+  if (o.overlap == 0) o.overlap = end_overlap(cur);
+  const std::size_t start = std::max(cur.last > o.overlap ? cur.last - o.overlap : 0, low);
+  const std::size_t want = start + o.size - 1;
+  if (want > held_last && !final) return false;
+  std::unique_ptr<Window> next;
+  try {
+    next = plan_window(kinematics, start, std::min(want, held_last));
+  } catch (const Error& error) {  // its vertices all at one point: a longer overlap helps
+    if (error.kind() != ErrorKind::input) throw;
+  }
+  if (next && hand_over(kinematics, next)) {
+    o.drop_before(next->first);
+    o.cur = std::move(next);
+    o.size = std::min(2 * o.size, settings_.window_vertices);
+    o.overlap = 0;
+    return true;
+  }
+  if (start > low) {
+    o.overlap *= 2;
+    return true;
+  }
+  return grow_window(kinematics, held_last);
+}
+
+// The current window, too short to decide anything, planned again up to `size` vertices
+// further, with the same entry. False when no more vertices are held.
+template <typename K>
+bool ProgramPlanner::grow_window(const K& kinematics, std::size_t held_last) {
+  OpenRun& o = *open_;
+  const Window& cur = *o.cur;
+  const std::size_t grown = std::min(cur.last + o.size, held_last);
+  if (grown == cur.last) return false;
+  std::unique_ptr<Window> longer = plan_window(kinematics, cur.first, grown);
+  if (cur.entered)
+    enter(*longer, cur.entry_s, cur.entry_tick, cur.origin + cur.first_tick, cur.entry_stretch);
+  else
+    longer->origin = cur.origin;
+  longer->s_origin = cur.s_origin;
+  o.cur = std::move(longer);
+  return true;
 }
 
 }  // namespace steadyfeed

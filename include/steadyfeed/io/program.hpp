@@ -344,6 +344,12 @@ class ProgramPlanner final : public RunSink {
   template <typename K>
   bool start_window(const K& kinematics, std::size_t last, bool final);
   template <typename K>
+  void stream_to_last_stop(const K& kinematics, Window& w, bool all);
+  template <typename K>
+  bool next_window(const K& kinematics, std::size_t held_last, bool final);
+  template <typename K>
+  bool grow_window(const K& kinematics, std::size_t held_last);
+  template <typename K>
   std::unique_ptr<Window> plan_window(const K& kinematics, std::size_t first,
                                       std::size_t last) const;
   template <typename K>
