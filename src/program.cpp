@@ -22,6 +22,7 @@ using program_detail::PathStretches;
 using program_detail::point_text;
 using program_detail::record_dips;
 using program_detail::record_lowest_binding;
+using program_detail::require_reachable;
 
 ProgramSettings program_settings(const Config& config, const std::string& file_name) {
   ProgramSettings settings = config.planner;
@@ -107,16 +108,18 @@ void ProgramPlanner::on_run(Run&& run) {
                          "); inserted a straight travel");
     plan_motion(gap, true);
   }
-  const bool moves = run.kind == RunKind::extrusion || run.kind == RunKind::travel;
-  const bool windowed = moves && settings_.speed_policy == SpeedPolicy::profile &&
-                        settings_.window_vertices > 0 &&
-                        run.vertices.size() > settings_.window_vertices;
-  if (run.continues || windowed)
+  if (run.continues ||
+      (plans_in_windows(run.kind) && run.vertices.size() > settings_.window_vertices))
     open_run(std::move(run), false);
   else if (run.kind == RunKind::retraction || run.kind == RunKind::unretraction)
     plan_extruder(run);
   else
     plan_motion(run, false);
+}
+
+bool ProgramPlanner::plans_in_windows(RunKind kind) const {
+  return settings_.speed_policy == SpeedPolicy::profile && settings_.window_vertices > 0 &&
+         (kind == RunKind::extrusion || kind == RunKind::travel);
 }
 
 RunVertex ProgramPlanner::listed_vertex(const ListedPoint& p) const {
@@ -129,27 +132,20 @@ RunVertex ProgramPlanner::listed_vertex(const ListedPoint& p) const {
 }
 
 void ProgramPlanner::plan_points(const std::vector<ListedPoint>& points) {
-  const auto vertex = [&](const ListedPoint& p) { return listed_vertex(p); };
   const std::size_t window = settings_.window_vertices;
-  if (settings_.speed_policy == SpeedPolicy::profile && window > 0 && points.size() > window) {
-    // In pieces of one window, each starting at the last one's last point, as the G-code
-    // reader hands a long run over.
-    for (std::size_t from = 0; from + 1 < points.size(); from += window - 1) {
-      Run piece;
-      piece.kind = RunKind::extrusion;
+  if (plans_in_windows(RunKind::extrusion) && points.size() > window) {
+    // In pieces of one window, as planner_cli reads a list.
+    for (std::size_t from = 0; from < points.size(); from += window) {
       const std::size_t to = std::min(from + window, points.size());
-      for (std::size_t i = from; i < to; ++i) piece.vertices.push_back(vertex(points[i]));
-      piece.continues = to < points.size();
-      if (from == 0)
-        open_run(std::move(piece), false);
-      else
-        continue_run(std::move(piece));
+      plan_points({points.begin() + static_cast<std::ptrdiff_t>(from),
+                   points.begin() + static_cast<std::ptrdiff_t>(to)},
+                  to < points.size());
     }
     return;
   }
   Run run;
   run.kind = RunKind::extrusion;
-  for (const ListedPoint& p : points) run.vertices.push_back(vertex(p));
+  for (const ListedPoint& p : points) run.vertices.push_back(listed_vertex(p));
   const std::uint64_t skipped = totals_.skipped_runs;
   if (!run.vertices.empty()) plan_motion(run, false);
   if (run.vertices.empty() || totals_.skipped_runs != skipped)
@@ -267,10 +263,7 @@ ProgramPlanner::RunPolyline ProgramPlanner::run_polyline(const K& kinematics,
   line.e.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
     const RunVertex& v = run.vertices[i];
-    const WorkspaceCheck check = kinematics.workspace(v.position);
-    if (check.status != KinematicsStatus::ok)
-      throw Error(ErrorKind::workspace, outside_text<K>("point", v.position, check),
-                  SourceLocation{settings_.file_name, v.line, 0, ""});
+    require_reachable(kinematics, v, settings_.file_name);
     line.points[i] = v.position;
     line.e[i] = v.e;
     if (i > 0) line.length[i] = line.length[i - 1] + (line.points[i] - line.points[i - 1]).norm();

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "steadyfeed/io/program.hpp"
+#include "steadyfeed/plan/error.hpp"
 
 namespace steadyfeed {
 
@@ -33,6 +34,15 @@ std::string outside_text(const char* what, const Eigen::Vector3d& p, const Works
                      " is outside the workspace: " + to_string(check.status);
   if (check.joint >= 0) text += std::string(" at ") + K::joint_name(check.joint);
   return text + " (" + describe(check.status) + ")";
+}
+
+// Throws Error(workspace) naming the vertex's line in `file` when the machine cannot reach it.
+template <typename K>
+void require_reachable(const K& kinematics, const RunVertex& v, const std::string& file) {
+  const WorkspaceCheck check = kinematics.workspace(v.position);
+  if (check.status != KinematicsStatus::ok)
+    throw Error(ErrorKind::workspace, outside_text<K>("point", v.position, check),
+                SourceLocation{file, v.line, 0, ""});
 }
 
 }  // namespace program_detail

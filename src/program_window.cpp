@@ -25,10 +25,10 @@
 
 namespace steadyfeed {
 
-using program_detail::outside_text;
 using program_detail::PathStretches;
 using program_detail::record_dips;
 using program_detail::record_lowest_binding;
+using program_detail::require_reachable;
 using program_detail::StretchRange;
 
 namespace {
@@ -136,8 +136,7 @@ void ProgramPlanner::open_run(Run&& run, bool inserted) {
   open_ = std::make_unique<OpenRun>();
   OpenRun& o = *open_;
   o.inserted = inserted;
-  o.windowed = settings_.speed_policy == SpeedPolicy::profile && settings_.window_vertices > 0 &&
-               (run.kind == RunKind::extrusion || run.kind == RunKind::travel);
+  o.windowed = plans_in_windows(run.kind);
   if (!o.windowed) {
     o.buffer = std::move(run);
     if (!o.buffer.continues) close_run();
@@ -203,10 +202,7 @@ void ProgramPlanner::take_piece(const K& kinematics, const Run& run, bool final)
   std::vector<RunVertex>& held = o.buffer.vertices;
   for (std::size_t i = held.empty() ? 0 : 1; i < run.vertices.size(); ++i) {
     const RunVertex& v = run.vertices[i];
-    const WorkspaceCheck check = kinematics.workspace(v.position);
-    if (check.status != KinematicsStatus::ok)
-      throw Error(ErrorKind::workspace, outside_text<K>("point", v.position, check),
-                  SourceLocation{settings_.file_name, v.line, 0, ""});
+    require_reachable(kinematics, v, settings_.file_name);
     o.length.push_back(held.empty() ? 0.0
                                     : o.length.back() + (v.position - held.back().position).norm());
     held.push_back(v);

@@ -261,6 +261,8 @@ class ProgramPlanner final : public RunSink {
   };
   void warn(std::size_t line, std::string message);
   RunVertex listed_vertex(const ListedPoint& p) const;
+  // Runs of this kind go through the window when they are long (profile policy, a window set).
+  bool plans_in_windows(RunKind kind) const;
   // Builds the paths of a run's polyline split at the run vertices `stops` (sorted, inner), each
   // piece from rest to rest; returns the diagnostics summed over the pieces. Throws as
   // build_paths().
