@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -350,15 +351,27 @@ void ProgramPlanner::step_window_path(const K& kinematics, Window& w, std::size_
   ++o.stats.paths;
 }
 
-// The current window holds one path here (advance_window() streams those before a stop).
-template <typename K>
-bool ProgramPlanner::hand_over(const K& kinematics, std::unique_ptr<Window>& next) {
-  OpenRun& o = *open_;
-  Window& cur = *o.cur;
-  const RunSpeedPlan& pc = cur.plans.back();
-  const PathStretches& sc = cur.stretches.back();
-  const RunSpeedPlan& pn = next->plans[0];
-  const PathStretches& sn = next->stretches[0];
+// Where the run passes from one window to the next: the stretch of each that begins there and
+// the time the current one reaches it [s].
+struct program_detail::HandOver {
+  std::size_t cur = 0, next = 0;
+  double time = 0;
+};
+
+namespace {
+
+using program_detail::HandOver;
+
+// The first junction past `cur`'s entry where both plans agree (module comment), a few ticks
+// into the agreement so that the tick before the hand-over agrees too (the meters see it as
+// the first streamed tick's predecessor). `cur` holds one path here (advance_window() streams
+// those before a stop).
+template <typename Window>
+std::optional<HandOver> find_hand_over(const Window& cur, const Window& next) {
+  const RunSpeedPlan& pc = cur.plans[0];
+  const PathStretches& sc = cur.stretches[0];
+  const RunSpeedPlan& pn = next.plans[0];
+  const PathStretches& sn = next.stretches[0];
   const std::vector<double> wc = junction_speeds(pc.stretches);
   const std::vector<double> wc_free =
       junction_speeds(pc.stretches, std::numeric_limits<double>::infinity());
@@ -367,40 +380,49 @@ bool ProgramPlanner::hand_over(const K& kinematics, std::unique_ptr<Window>& nex
   // The first blend of the next window, and the same blend in this one.
   std::size_t j = 0;
   while (j < sn.blend.size() && !sn.blend[j]) ++j;
-  if (j == sn.blend.size()) return false;
-  const std::size_t vertex = next->first + sn.vertex[j];
+  if (j == sn.blend.size()) return std::nullopt;
+  const std::size_t vertex = next.first + sn.vertex[j];
   std::size_t i = cur.entered ? cur.entry_stretch + 1 : 0;
   while (i < sc.blend.size() && !(sc.blend[i] && cur.first + sc.vertex[i] == vertex)) ++i;
-  if (i == sc.blend.size()) return false;
+  if (i == sc.blend.size()) return std::nullopt;
   const double shift = sc.begin[i] - sn.begin[j];
   const double ts = pc.profile.period;
   int agreeing = 0;
   for (; i < sc.blend.size() && j < sn.blend.size(); ++i, ++j) {
     const bool matched = sc.blend[i] == sn.blend[j] &&
-                         cur.first + sc.vertex[i] == next->first + sn.vertex[j] &&
+                         cur.first + sc.vertex[i] == next.first + sn.vertex[j] &&
                          std::fabs(sc.begin[i] - sn.begin[j] - shift) <= tol &&
                          std::fabs(pc.stretches[i].length - pn.stretches[j].length) <= tol;
-    if (!matched) return false;
+    if (!matched) return std::nullopt;
     const bool agrees =
         same_stretch(pc, i, pn, j) && same(wc[i], wn[j], 1e-9) && wc[i] == wc_free[i] && wc[i] > 0;
     agreeing = agrees ? agreeing + 1 : 0;
     if (agreeing < agreeing_junctions) continue;
-    // A few ticks into the agreement, so that the tick before the hand-over agrees too (the
-    // meters see it as the first streamed tick's predecessor).
     if (sc.begin[i] - sc.begin[i + 1 - agreeing] < 3 * wc[i] * ts) continue;
-    const std::size_t ic = i, in = j;
-    const double tc = time_at(pc.profile, sc.begin[ic]);
-    const std::int64_t last = static_cast<std::int64_t>(std::floor(tc / ts));
-    if (last < cur.first_tick) continue;  // not past this window's own entry yet
-    step_window_path(kinematics, cur, 0, TickRange{cur.first_tick, last},
-                     StretchRange{cur.entered ? cur.entry_stretch : 0, ic},
-                     cur.first + sc.vertex[ic]);
-    enter(*next, sn.begin[in], static_cast<double>(cur.origin) + tc / ts, o.run_tick(next_tick_),
-          in);
-    next->s_origin = cur.s_origin + sc.begin[ic] - sn.begin[in];
-    return true;
+    const double time = time_at(pc.profile, sc.begin[i]);
+    if (std::floor(time / ts) < static_cast<double>(cur.first_tick)) continue;  // before entry
+    return HandOver{i, j, time};
   }
-  return false;
+  return std::nullopt;
+}
+
+}  // namespace
+
+// Streams the current window up to the hand-over and enters `next` there.
+template <typename K>
+void ProgramPlanner::hand_over(const K& kinematics, const HandOver& h, Window& next) {
+  OpenRun& o = *open_;
+  Window& cur = *o.cur;
+  const PathStretches& sc = cur.stretches[0];
+  const double ts = cur.plans[0].profile.period;
+  const auto last = static_cast<std::int64_t>(std::floor(h.time / ts));
+  step_window_path(kinematics, cur, 0, TickRange{cur.first_tick, last},
+                   StretchRange{cur.entered ? cur.entry_stretch : 0, h.cur},
+                   cur.first + sc.vertex[h.cur]);
+  const double s_next = next.stretches[0].begin[h.next];
+  enter(next, s_next, static_cast<double>(cur.origin) + h.time / ts, o.run_tick(next_tick_),
+        h.next);
+  next.s_origin = cur.s_origin + sc.begin[h.cur] - s_next;
 }
 
 // Plans the window that starts from rest at the first vertex held, up to run vertex `last`.
@@ -488,7 +510,9 @@ bool ProgramPlanner::next_window(const K& kinematics, std::size_t held_last, boo
   } catch (const Error& error) {  // its vertices all at one point: a longer overlap helps
     if (error.kind() != ErrorKind::input) throw;
   }
-  if (next && hand_over(kinematics, next)) {
+  const std::optional<HandOver> h = next ? find_hand_over(cur, *next) : std::nullopt;
+  if (h) {
+    hand_over(kinematics, *h, *next);
     o.drop_before(next->first);
     o.cur = std::move(next);
     o.size = std::min(2 * o.size, settings_.window_vertices);

@@ -71,6 +71,7 @@ namespace steadyfeed {
 namespace program_detail {
 struct PathStretches;
 struct StretchRange;
+struct HandOver;
 }  // namespace program_detail
 
 // The part of `limits` that `kind` enforces, the rest infinite (see Machine::limits).
@@ -355,7 +356,7 @@ class ProgramPlanner final : public RunSink {
   std::unique_ptr<Window> plan_window(const K& kinematics, std::size_t first,
                                       std::size_t last) const;
   template <typename K>
-  bool hand_over(const K& kinematics, std::unique_ptr<Window>& next);
+  void hand_over(const K& kinematics, const program_detail::HandOver& h, Window& next);
   template <typename K>
   void step_window_path(const K& kinematics, Window& w, std::size_t i, TickRange range,
                         program_detail::StretchRange stretches, std::size_t vertex_end);
