@@ -24,6 +24,7 @@
 
 namespace steadyfeed {
 
+// The planner's records in time order, taken one per servo tick with pop().
 class SetpointQueue final : public TickSink {
  public:
   // Queues the planner's records; `report`, when given, gets its run statistics and warnings
