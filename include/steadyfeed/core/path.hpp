@@ -143,11 +143,8 @@ class BasicPath {
         return u * seg.length;
       case SegmentKind::parabola:
         return parabolas_[static_cast<std::size_t>(seg.table)](u);
-      case SegmentKind::g2:
-        return tables_[static_cast<std::size_t>(seg.table)].at(seg.local_g2(), u);
-      case SegmentKind::rational:
       default:
-        return tables_[static_cast<std::size_t>(seg.table)].at(seg.local_rational(), u);
+        return table_arc_length(seg, u);
     }
   }
 
@@ -317,6 +314,16 @@ class BasicPath {
   }
 
  private:
+  // arc_length() of a blend with a table (G2, rational), kept out of line: inlined, it made
+  // arc_length() too large to inline into the Taylor tick, which then took up to 1.28x as long
+  // on parabola paths (BM_tick/taylor/four, against 57a647b).
+  __attribute__((noinline)) Scalar table_arc_length(const Segment<Scalar>& seg,
+                                                    Scalar u) const noexcept {
+    const auto& table = tables_[static_cast<std::size_t>(seg.table)];
+    return seg.kind == SegmentKind::g2 ? table.at(seg.local_g2(), u)
+                                       : table.at(seg.local_rational(), u);
+  }
+
   // Fits u(s) of parabola segment i when it is flat enough (planning time). Only the fits that
   // exist are kept: most blends of a printing path turn too sharply for one, and a slot each
   // would be 144 bytes per blend written for nothing.
