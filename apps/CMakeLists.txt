@@ -16,6 +16,7 @@ add_executable(planner_cli
   planner_cli/plot_summary_panel.cpp
   planner_cli/plot_time_panels.cpp
   planner_cli/plot_trace.cpp
+  planner_cli/plot_trace_feed.cpp
   planner_cli/svg_plot.cpp
   planner_cli/svg_writer.cpp
 )

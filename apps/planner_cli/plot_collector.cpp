@@ -10,6 +10,9 @@ namespace steadyfeed::cli {
 PlotCollector::PlotCollector(const PlotSelection& selection, double acceleration_limit)
     : selection_(selection),
       limit_(acceleration_limit),
+      over_level_(acceleration_limit * (1 + 1e-9)),
+      clip_level_(clip_factor * acceleration_limit),
+      xz_(selection.view == PlotView::xz),
       trace_(trace_points, 0.005),
       envelope_(time_buckets),
       everything_(!selection.time && !selection.layer_index && !selection.layer_z) {
@@ -29,20 +32,38 @@ Eigen::Vector2d PlotCollector::project(const Eigen::Vector3d& p) const {
   return {p.x(), selection_.view == PlotView::xz ? p.z() : p.y()};
 }
 
-std::array<double, 3> PlotCollector::jerk(const TickRecord& r) {
+inline std::array<double, 3> PlotCollector::jerk(const TickRecord& r) {
   // Differences of q, updated in place: d1 = q - q(-1), d2 = d1 - d1(-1), d3 = d2 - d2(-1) is
-  // q - 3 q(-1) + 3 q(-2) - q(-3).
-  std::array<double, 3> j{};
+  // q - 3 q(-1) + 3 q(-2) - q(-3). Straight-line code over the three joints, so that it stays in
+  // registers (about a third of the instructions of a loop with a test inside).
   const double dt = r.t - last_t_;
-  const double scale = dt > 0 ? 1 / (dt * dt * dt) : 0;
-  for (int k = 0; k < 3; ++k) {
-    const std::size_t u = static_cast<std::size_t>(k);
-    const double d1 = r.joints(k) - q_[u], d2 = d1 - d1_[u];
-    if (q_count_ == 3) j[u] = std::fabs(d2 - d2_[u]) * scale;
-    q_[u] = r.joints(k), d1_[u] = d1, d2_[u] = d2;
-  }
+  const double scale = q_count_ == 3 && dt > 0 ? 1 / (dt * dt * dt) : 0;
+  const double q0 = r.joints(0), q1 = r.joints(1), q2 = r.joints(2);
+  const double a0 = q0 - q_[0], a1 = q1 - q_[1], a2 = q2 - q_[2];
+  const double b0 = a0 - d1_[0], b1 = a1 - d1_[1], b2 = a2 - d1_[2];
+  const std::array<double, 3> j{std::fabs(b0 - d2_[0]) * scale, std::fabs(b1 - d2_[1]) * scale,
+                                std::fabs(b2 - d2_[2]) * scale};
+  q_ = {q0, q1, q2}, d1_ = {a0, a1, a2}, d2_ = {b0, b1, b2};
   if (q_count_ < 3) ++q_count_;
   return j;
+}
+
+inline void PlotCollector::extrusion_tick(const TickRecord& r, double x, double y) {
+  const double z = r.position.z();
+  if (!has_extruded_) {
+    lo_ = hi_ = {x, y};
+    z_lo_ = z_hi_ = z;
+    has_extruded_ = true;
+  }
+  lo_ = lo_.cwiseMin(Eigen::Vector2d(x, y));
+  hi_ = hi_.cwiseMax(Eigen::Vector2d(x, y));
+  z_lo_ = std::min(z_lo_, z);
+  z_hi_ = std::max(z_hi_, z);
+  if (r.speed > peak_extruding_v_) {
+    peak_extruding_v_ = r.speed;
+    speed_step_ = std::max(1.0, 0.05 * peak_extruding_v_);
+  }
+  if (last_selected_) histogram_.add(r.speed, r.speed * (r.t - last_t_));
 }
 
 void PlotCollector::add(const TickRecord& r) {
@@ -55,39 +76,22 @@ void PlotCollector::add(const TickRecord& r) {
   const bool gap = !last_selected_ && ticks_ > 0;
   if (!last_selected_) q_count_ = 0;
   const bool extruding = r.kind == RunKind::extrusion;
-  const double px = r.position.x(),
-               py = selection_.view == PlotView::xz ? r.position.z() : r.position.y();
+  const double px = r.position.x(), py = xz_ ? r.position.z() : r.position.y();
   ++ticks_;
   run_selected_ = true;
   shown_layer_ = layer;
   shown_z_ = layers_.z();
-  if (extruding) {
-    if (!has_extruded_) {
-      lo_ = hi_ = {px, py};
-      z_lo_ = z_hi_ = r.position.z();
-      has_extruded_ = true;
-    }
-    lo_ = lo_.cwiseMin(Eigen::Vector2d(px, py));
-    hi_ = hi_.cwiseMax(Eigen::Vector2d(px, py));
-    z_lo_ = std::min(z_lo_, r.position.z());
-    z_hi_ = std::max(z_hi_, r.position.z());
-    if (r.speed > peak_extruding_v_) {
-      peak_extruding_v_ = r.speed;
-      speed_step_ = std::max(1.0, 0.05 * peak_extruding_v_);
-    }
-    if (last_selected_) histogram_.add(r.speed, r.speed * (r.t - last_t_));
-  }
+  if (extruding) extrusion_tick(r, px, py);
   if (ticks_ == 1) all_lo_ = all_hi_ = {px, py};
   all_lo_ = all_lo_.cwiseMin(Eigen::Vector2d(px, py));
   all_hi_ = all_hi_.cwiseMax(Eigen::Vector2d(px, py));
-  trace_.add(
-      {static_cast<float>(px), static_cast<float>(py), static_cast<float>(r.speed), extruding, gap},
-      speed_step_);
-  const double a_abs = r.joint_acceleration.cwiseAbs().maxCoeff();
-  envelope_.add(r.t, r.speed, r.requested_speed, r.joint_acceleration, jerk(r),
-                a_abs > clip_factor * limit_, gap);
-  if (a_abs > limit_ * (1 + 1e-9)) count_over_limit(r, px, py);
-  over_before_ = a_abs > limit_ * (1 + 1e-9);
+  feed_.add(trace_, px, py, r.speed, extruding, gap, speed_step_);
+  const Eigen::Vector3d& a = r.joint_acceleration;
+  const double a_abs = std::max({std::fabs(a(0)), std::fabs(a(1)), std::fabs(a(2))});
+  envelope_.add(r.t, r.speed, r.requested_speed, a, jerk(r), a_abs > clip_level_, gap);
+  const bool over = a_abs > over_level_;
+  if (over) count_over_limit(r, px, py);
+  over_before_ = over;
   last_selected_ = true;
   last_t_ = r.t;
 }
@@ -152,6 +156,8 @@ void PlotCollector::on_run(const RunStats& stats) {
 }
 
 void PlotCollector::finish() {
+  envelope_.finish();
+  feed_.flush(trace_);
   trace_.finish();
 }
 

@@ -1,8 +1,10 @@
 #pragma once
 // Collects what --plot draws from the tick stream, in memory bounded whatever the program's
-// length: the path as a simplified trace (plot_trace.hpp), the time series as min/max buckets
-// (plot_envelope.hpp), a histogram of the extruded length by speed, the extruded bounding box
-// (exact, from every tick), and the places where the speed dips or a limit binds.
+// length: the path as a simplified trace (plot_trace.hpp, thinned first by plot_trace_feed.hpp),
+// the time series as min/max buckets (plot_envelope.hpp), a histogram of the extruded length by
+// speed, the extruded bounding box (exact, from every tick), and the places where the speed dips
+// or a limit binds. add() runs on every tick: its cost is part of planner_cli's (a few percent,
+// docs/benchmarks.md).
 
 #include <array>
 #include <cstddef>
@@ -15,6 +17,7 @@
 #include "plot_envelope.hpp"
 #include "plot_selection.hpp"
 #include "plot_trace.hpp"
+#include "plot_trace_feed.hpp"
 #include "steadyfeed/io/program.hpp"
 
 namespace steadyfeed::cli {
@@ -55,7 +58,7 @@ class PlotCollector {
   void add(const TickRecord& r);
   // After the last tick of a run: its dips and lines for the marks.
   void on_run(const RunStats& stats);
-  // Keeps the trace's last point; call once, after the last tick.
+  // Keeps the trace's last point and closes the envelope; call once, after the last tick.
   void finish();
 
   const PlotSelection& selection() const noexcept { return selection_; }
@@ -88,7 +91,11 @@ class PlotCollector {
  private:
   bool selected(const TickRecord& r, long layer) const;
   Eigen::Vector2d project(const Eigen::Vector3d& p) const;
-  std::array<double, 3> jerk(const TickRecord& r);
+  // |third difference of q_i| / dt^3 [mm/s^3]; 0 until three ticks are behind.
+  // (inline: defined and used in plot_collector.cpp only, on every tick)
+  inline std::array<double, 3> jerk(const TickRecord& r);
+  // The extruded box, peak and histogram of an extrusion tick at (x, y) [mm].
+  inline void extrusion_tick(const TickRecord& r, double x, double y);
   void add_mark(PlotMark mark);
   // Keeps the deepest max_marks dips and the longest max_marks limit streaks.
   void prune_marks();
@@ -97,7 +104,10 @@ class PlotCollector {
 
   PlotSelection selection_;
   double limit_;
+  double over_level_, clip_level_;  // above the limit, above the clip level [mm/s^2]
+  bool xz_;                         // the path is projected on XZ [-]
   Trace trace_;
+  TraceFeed feed_;
   TimeEnvelope envelope_;
   SpeedHistogram histogram_;
   LayerTracker layers_;

@@ -35,20 +35,37 @@ void TimeEnvelope::merge_pairs() {
   in_bucket_ = 0;  // the last bucket may hold fewer ticks: start a fresh one
 }
 
+void TimeEnvelope::close() {
+  if (!has_open_) return;
+  Bucket b;
+  b.t0 = open_t0_, b.t1 = open_t1_;
+  for (std::size_t k = 0; k < 3; ++k) b.a_min[k] = open_lo_[k], b.a_max[k] = open_hi_[k];
+  b.v_min = open_lo_[3], b.v_max = open_hi_[3];
+  b.requested = open_hi_[4];
+  for (std::size_t k = 0; k < 3; ++k) b.jerk[k] = open_hi_[5 + k];
+  b.a_over = open_over_;
+  b.gap_before = open_gap_;
+  buckets_.push_back(b);
+  has_open_ = false;
+}
+
 void TimeEnvelope::start(double t, double v, double requested, const Eigen::Vector3d& a,
                          const std::array<double, 3>& jerk, bool over, bool gap_before) {
+  close();
   if (buckets_.size() >= capacity_) merge_pairs();
-  Bucket b;
-  b.t0 = b.t1 = t;
-  b.v_min = b.v_max = v;
-  b.requested = requested;
-  for (int i = 0; i < 3; ++i) b.a_min[static_cast<std::size_t>(i)] = a(i);
-  b.a_max = b.a_min;
-  b.jerk = jerk;
-  b.a_over = over ? 1 : 0;
-  b.gap_before = gap_before;
-  buckets_.push_back(b);
+  const double lo[4] = {a(0), a(1), a(2), v};
+  const double hi[8] = {a(0), a(1), a(2), v, requested, jerk[0], jerk[1], jerk[2]};
+  std::copy(lo, lo + 4, open_lo_);
+  std::copy(hi, hi + 8, open_hi_);
+  open_t0_ = open_t1_ = t;
+  open_over_ = over ? 1 : 0;
+  open_gap_ = gap_before;
+  has_open_ = true;
   in_bucket_ = 0;
+}
+
+void TimeEnvelope::finish() {
+  close();
 }
 
 std::vector<Bucket> TimeEnvelope::columns(std::size_t n, double t_lo, double t_hi) const {

@@ -1,7 +1,8 @@
 #pragma once
-// The time series of a plot as min/max buckets: every tick lands in one bucket, and when the
-// buckets fill, neighbours merge in pairs, so the extremes of every tick survive at any length
-// (the envelope a waveform viewer draws) in bounded memory.
+// The time series of a plot as min/max buckets: every tick lands in one bucket (kept open in a
+// packed form while it fills), and when the buckets fill, neighbours merge in pairs, so the
+// extremes of every tick survive at any length (the envelope a waveform viewer draws) in bounded
+// memory.
 
 #include <algorithm>
 #include <array>
@@ -36,21 +37,19 @@ class TimeEnvelope {
     if (in_bucket_ == 0 || gap_before) {
       start(t, v, requested, a, jerk, over, gap_before);
     } else {
-      Bucket& b = buckets_.back();
-      b.t1 = t;
-      b.v_min = std::min(b.v_min, v);
-      b.v_max = std::max(b.v_max, v);
-      b.requested = std::max(b.requested, requested);
-      for (int i = 0; i < 3; ++i) {
-        const std::size_t u = static_cast<std::size_t>(i);
-        b.a_min[u] = std::min(b.a_min[u], a(i));
-        b.a_max[u] = std::max(b.a_max[u], a(i));
-        b.jerk[u] = std::max(b.jerk[u], jerk[u]);
-      }
-      b.a_over += over ? 1 : 0;
+      // The open bucket's extremes as minima and maxima of two arrays, which compile to packed
+      // min and max instructions (half the instructions of eleven scalar updates).
+      const double lo[4] = {a(0), a(1), a(2), v};
+      const double hi[8] = {a(0), a(1), a(2), v, requested, jerk[0], jerk[1], jerk[2]};
+      for (std::size_t i = 0; i < 4; ++i) open_lo_[i] = open_lo_[i] < lo[i] ? open_lo_[i] : lo[i];
+      for (std::size_t i = 0; i < 8; ++i) open_hi_[i] = open_hi_[i] > hi[i] ? open_hi_[i] : hi[i];
+      open_t1_ = t;
+      open_over_ += over ? 1 : 0;
     }
     if (++in_bucket_ >= stride_) in_bucket_ = 0;
   }
+  // Closes the open bucket; call after the last tick, before buckets() and columns().
+  void finish();
   const std::vector<Bucket>& buckets() const noexcept { return buckets_; }
   // The buckets gathered into `columns` equal spans of [t_lo, t_hi] (a column without ticks has
   // t0 > t1); each bucket goes whole to the column of its midpoint.
@@ -60,6 +59,16 @@ class TimeEnvelope {
   void merge_pairs();
   void start(double t, double v, double requested, const Eigen::Vector3d& a,
              const std::array<double, 3>& jerk, bool over, bool gap_before);
+  // Appends the open bucket to buckets_.
+  void close();
+
+  // The bucket being filled: minima of qdd_1..3 and v, maxima of qdd_1..3, v, requested and
+  // jerk_1..3.
+  alignas(16) double open_lo_[4] = {};
+  alignas(16) double open_hi_[8] = {};
+  double open_t0_ = 0, open_t1_ = 0;  // [s]
+  std::uint64_t open_over_ = 0;       // [count]
+  bool open_gap_ = false, has_open_ = false;
 
   std::size_t capacity_;
   std::vector<Bucket> buckets_;
