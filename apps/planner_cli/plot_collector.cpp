@@ -37,7 +37,12 @@ inline std::array<double, 3> PlotCollector::jerk(const TickRecord& r) {
   // q - 3 q(-1) + 3 q(-2) - q(-3). Straight-line code over the three joints, so that it stays in
   // registers (about a third of the instructions of a loop with a test inside).
   const double dt = r.t - last_t_;
-  const double scale = q_count_ == 3 && dt > 0 ? 1 / (dt * dt * dt) : 0;
+  // The period changes only in its last bits from tick to tick: the division (whose latency
+  // the rest of the tick waited for) is redone only when it changes by more than 1e-9 of itself,
+  // which moves the jerk by less than 3e-9 of itself.
+  if (std::fabs(dt - jerk_dt_) > 1e-9 * jerk_dt_)
+    jerk_dt_ = dt, jerk_scale_ = dt > 0 ? 1 / (dt * dt * dt) : 0;
+  const double scale = q_count_ == 3 ? jerk_scale_ : 0;
   const double q0 = r.joints(0), q1 = r.joints(1), q2 = r.joints(2);
   const double a0 = q0 - q_[0], a1 = q1 - q_[1], a2 = q2 - q_[2];
   const double b0 = a0 - d1_[0], b1 = a1 - d1_[1], b2 = a2 - d1_[2];

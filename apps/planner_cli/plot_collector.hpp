@@ -129,8 +129,9 @@ class PlotCollector {
   std::array<double, 3> q_{};   // joints of the tick before [mm]
   std::array<double, 3> d1_{};  // their first and second differences [mm]
   std::array<double, 3> d2_{};
-  std::size_t q_count_ = 0;  // ticks behind d2_, up to 3 [count]
-  double last_t_ = 0;        // [s]
+  std::size_t q_count_ = 0;              // ticks behind d2_, up to 3 [count]
+  double last_t_ = 0;                    // [s]
+  double jerk_dt_ = 0, jerk_scale_ = 0;  // the tick period and 1 / its cube [s], [1/s^3]
 };
 
 }  // namespace steadyfeed::cli

@@ -1,6 +1,6 @@
 #pragma once
-// The time series of a plot as min/max buckets: every tick lands in one bucket (kept open in a
-// packed form while it fills), and when the buckets fill, neighbours merge in pairs, so the
+// The time series of a plot as min/max buckets: every tick lands in one bucket (kept open in two
+// small arrays while it fills), and when the buckets fill, neighbours merge in pairs, so the
 // extremes of every tick survive at any length (the envelope a waveform viewer draws) in bounded
 // memory.
 
@@ -37,12 +37,16 @@ class TimeEnvelope {
     if (in_bucket_ == 0 || gap_before) {
       start(t, v, requested, a, jerk, over, gap_before);
     } else {
-      // The open bucket's extremes as minima and maxima of two arrays, which compile to packed
-      // min and max instructions (half the instructions of eleven scalar updates).
-      const double lo[4] = {a(0), a(1), a(2), v};
-      const double hi[8] = {a(0), a(1), a(2), v, requested, jerk[0], jerk[1], jerk[2]};
-      for (std::size_t i = 0; i < 4; ++i) open_lo_[i] = open_lo_[i] < lo[i] ? open_lo_[i] : lo[i];
-      for (std::size_t i = 0; i < 8; ++i) open_hi_[i] = open_hi_[i] > hi[i] ? open_hi_[i] : hi[i];
+      // New extremes are rare: compare-and-branch updates store almost nothing (packed min/max
+      // over arrays built from these scalars stalled on store forwarding, twice as slow).
+      lift(open_lo_[0], open_hi_[0], a(0));
+      lift(open_lo_[1], open_hi_[1], a(1));
+      lift(open_lo_[2], open_hi_[2], a(2));
+      lift(open_lo_[3], open_hi_[3], v);
+      raise(open_hi_[4], requested);
+      raise(open_hi_[5], jerk[0]);
+      raise(open_hi_[6], jerk[1]);
+      raise(open_hi_[7], jerk[2]);
       open_t1_ = t;
       open_over_ += over ? 1 : 0;
     }
@@ -61,11 +65,19 @@ class TimeEnvelope {
              const std::array<double, 3>& jerk, bool over, bool gap_before);
   // Appends the open bucket to buckets_.
   void close();
+  // Widens [lo, hi] to x; raises hi to x.
+  static void lift(double& lo, double& hi, double x) {
+    if (x < lo) lo = x;
+    if (x > hi) hi = x;
+  }
+  static void raise(double& hi, double x) {
+    if (x > hi) hi = x;
+  }
 
   // The bucket being filled: minima of qdd_1..3 and v, maxima of qdd_1..3, v, requested and
   // jerk_1..3.
-  alignas(16) double open_lo_[4] = {};
-  alignas(16) double open_hi_[8] = {};
+  double open_lo_[4] = {};
+  double open_hi_[8] = {};
   double open_t0_ = 0, open_t1_ = 0;  // [s]
   std::uint64_t open_over_ = 0;       // [count]
   bool open_gap_ = false, has_open_ = false;
