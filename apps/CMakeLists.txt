@@ -10,6 +10,8 @@ add_executable(planner_cli
   planner_cli/planner_cli_report.cpp
   planner_cli/plot_collector.cpp
   planner_cli/plot_envelope.cpp
+  planner_cli/plot_layers.cpp
+  planner_cli/plot_layers_panel.cpp
   planner_cli/plot_path_draw.cpp
   planner_cli/plot_path_panel.cpp
   planner_cli/plot_selection.cpp

@@ -105,8 +105,11 @@ void add_options(CLI::App& app, CliOptions& o) {
   app.add_option("--plot-layer", o.plot_layer,
                  "Plot one layer: N (index from 0, in print order) or z=Z [mm, after --translate]");
   app.add_option("--plot-time", o.plot_time, "Plot the ticks of a time window T0:T1 [s]");
-  app.add_option("--plot-view", o.plot_view, "Path panel seen from above (xy) or the front (xz)")
-      ->check(CLI::IsMember({"xy", "xz"}))
+  app.add_option("--plot-view", o.plot_view,
+                 "Path panel seen from above (xy), from the front (xz), or a grid of XY panels, "
+                 "one per layer (layers: every layer, or an evenly spaced selection of at most "
+                 "18 with the last)")
+      ->check(CLI::IsMember({"xy", "xz", "layers"}))
       ->default_str("xy");
   app.add_flag("--progress", o.progress, "Progress line on stderr (default when it is a terminal)");
   app.add_flag("--strict", o.strict, "Fail (exit 4) when a machine limit would be exceeded");

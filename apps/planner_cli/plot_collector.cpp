@@ -12,8 +12,10 @@ PlotCollector::PlotCollector(const PlotSelection& selection, double acceleration
       limit_(acceleration_limit),
       over_level_(acceleration_limit * (1 + 1e-9)),
       clip_level_(clip_factor * acceleration_limit),
+      layers_view_(selection.view == PlotView::layers),
       xz_(selection.view == PlotView::xz),
-      trace_(trace_points, 0.005),
+      trace_(layers_view_ ? 64 : trace_points, 0.005),
+      gallery_(layer_budget, layer_points, 0.005),
       envelope_(time_buckets),
       everything_(!selection.time && !selection.layer_index && !selection.layer_z) {
   marks_.reserve(4 * max_marks + 1);
@@ -71,6 +73,19 @@ inline void PlotCollector::extrusion_tick(const TickRecord& r, double x, double 
   if (last_selected_) histogram_.add(r.speed, r.speed * (r.t - last_t_));
 }
 
+void PlotCollector::layer_tick(const TickRecord& r, long layer, double x, double y, bool extruding,
+                               bool gap) {
+  if (layer < 0) return;  // before the first extrusion: in no layer
+  if (layer != gallery_layer_) {
+    // The travel into a layer belongs to the layer before (LayerTracker): the held tick ends it.
+    if (gallery_layer_ >= 0) feed_.flush(gallery_.trace());
+    gallery_.start(layer, layers_.z());
+    gallery_layer_ = layer;
+  }
+  if (extruding) gallery_.extruded(x, y, r.position.z());
+  feed_.add(gallery_.trace(), x, y, r.speed, extruding, gap, speed_step_);
+}
+
 void PlotCollector::add(const TickRecord& r) {
   const long layer = layers_.add(r);
   if (!everything_ && !selected(r, layer)) {
@@ -90,7 +105,10 @@ void PlotCollector::add(const TickRecord& r) {
   if (ticks_ == 1) all_lo_ = all_hi_ = {px, py};
   all_lo_ = all_lo_.cwiseMin(Eigen::Vector2d(px, py));
   all_hi_ = all_hi_.cwiseMax(Eigen::Vector2d(px, py));
-  feed_.add(trace_, px, py, r.speed, extruding, gap, speed_step_);
+  if (layers_view_)
+    layer_tick(r, layer, px, py, extruding, gap);
+  else
+    feed_.add(trace_, px, py, r.speed, extruding, gap, speed_step_);
   const Eigen::Vector3d& a = r.joint_acceleration;
   const double a_abs = std::max({std::fabs(a(0)), std::fabs(a(1)), std::fabs(a(2))});
   envelope_.add(r.t, r.speed, r.requested_speed, a, jerk(r), a_abs > clip_level_, gap);
@@ -134,8 +152,11 @@ void PlotCollector::on_run(const RunStats& stats) {
   // grows: the trace needs none either.
   if (has_extruded_) {
     const Eigen::Vector2d span = hi_ - lo_;
-    trace_.raise_tolerance(0.7 * output_tolerance *
-                           std::max(span.x() / path_width, span.y() / path_height));
+    if (layers_view_)
+      gallery_.raise_tolerance(0.7 * output_tolerance * std::max(span.x(), span.y()) / layer_width);
+    else
+      trace_.raise_tolerance(0.7 * output_tolerance *
+                             std::max(span.x() / path_width, span.y() / path_height));
   }
   if (run_selected_) {
     const std::string lines = stats.first_line == stats.last_line
@@ -162,8 +183,13 @@ void PlotCollector::on_run(const RunStats& stats) {
 
 void PlotCollector::finish() {
   envelope_.finish();
-  feed_.flush(trace_);
-  trace_.finish();
+  if (layers_view_) {
+    if (gallery_layer_ >= 0) feed_.flush(gallery_.trace());
+    gallery_.finish();
+  } else {
+    feed_.flush(trace_);
+    trace_.finish();
+  }
 }
 
 std::array<double, 3> PlotCollector::peak_acceleration() const {

@@ -1,10 +1,10 @@
 #pragma once
 // Collects what --plot draws from the tick stream, in memory bounded whatever the program's
 // length: the path as a simplified trace (plot_trace.hpp, thinned first by plot_trace_feed.hpp),
-// the time series as min/max buckets (plot_envelope.hpp), a histogram of the extruded length by
-// speed, the extruded bounding box (exact, from every tick), and the places where the speed dips
-// or a limit binds. add() runs on every tick: its cost is part of planner_cli's (a few percent,
-// docs/benchmarks.md).
+// or one per layer shown for the layers view (plot_layers.hpp), the time series as min/max
+// buckets (plot_envelope.hpp), a histogram of the extruded length by speed, the extruded bounding
+// box (exact, from every tick), and the places where the speed dips or a limit binds. add() runs
+// on every tick: its cost is part of planner_cli's (a few percent, docs/benchmarks.md).
 
 #include <array>
 #include <cstddef>
@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "plot_envelope.hpp"
+#include "plot_layers.hpp"
 #include "plot_selection.hpp"
 #include "plot_trace.hpp"
 #include "plot_trace_feed.hpp"
@@ -52,7 +53,10 @@ class PlotCollector {
   static constexpr std::size_t time_buckets = 4096;   // time series budget [count]
   static constexpr std::size_t max_marks = 150;       // of each kind [count]
   static constexpr double path_width = 860, path_height = 600;  // path panel plot area [px]
-  static constexpr double output_tolerance = 0.35;  // chord tolerance of the drawn path [px]
+  static constexpr double output_tolerance = 0.35;   // chord tolerance of the drawn path [px]
+  static constexpr std::size_t layer_budget = 17;    // strided layers of the layers view [count]
+  static constexpr std::size_t layer_points = 3000;  // path budget of each of them [count]
+  static constexpr double layer_width = 270;         // no panel of the layers view is narrower [px]
 
   // One tick of the stream.
   void add(const TickRecord& r);
@@ -63,6 +67,8 @@ class PlotCollector {
 
   const PlotSelection& selection() const noexcept { return selection_; }
   const Trace& trace() const noexcept { return trace_; }
+  // The layers view's layers (empty in the other views).
+  const LayerGallery& gallery() const noexcept { return gallery_; }
   const TimeEnvelope& envelope() const noexcept { return envelope_; }
   const SpeedHistogram& histogram() const noexcept { return histogram_; }
   const std::vector<PlotMark>& marks() const noexcept { return marks_; }
@@ -96,6 +102,8 @@ class PlotCollector {
   inline std::array<double, 3> jerk(const TickRecord& r);
   // The extruded box, peak and histogram of an extrusion tick at (x, y) [mm].
   inline void extrusion_tick(const TickRecord& r, double x, double y);
+  // The layers view: the tick at (x, y) [mm] to its layer's trace.
+  void layer_tick(const TickRecord& r, long layer, double x, double y, bool extruding, bool gap);
   void add_mark(PlotMark mark);
   // Keeps the deepest max_marks dips and the longest max_marks limit streaks.
   void prune_marks();
@@ -105,9 +113,12 @@ class PlotCollector {
   PlotSelection selection_;
   double limit_;
   double over_level_, clip_level_;  // above the limit, above the clip level [mm/s^2]
+  bool layers_view_;                // one trace per layer shown, not trace_ [-]
   bool xz_;                         // the path is projected on XZ [-]
   Trace trace_;
   TraceFeed feed_;
+  LayerGallery gallery_;
+  long gallery_layer_ = -1;  // layer of gallery_'s current trace [-]
   TimeEnvelope envelope_;
   SpeedHistogram histogram_;
   LayerTracker layers_;

@@ -32,6 +32,8 @@ struct PlotContext {
 
 // XY (or XZ) path coloured by speed, travels in grey, dips and limit ticks marked.
 double draw_path_panel(std::string& svg, const PlotCollector& c, double top);
+// The layers view: a grid of XY panels, one per layer of c.gallery(), at one scale.
+double draw_layers_panel(std::string& svg, const PlotCollector& c, double top);
 // Planned speed envelope with the requested feed.
 double draw_speed_panel(std::string& svg, const PlotCollector& c, const PlotContext& ctx,
                         double top);

@@ -34,8 +34,10 @@ PlotSelection parse_plot_selection(const std::string& layer, const std::string& 
   PlotSelection s;
   if (view == "xz")
     s.view = PlotView::xz;
+  else if (view == "layers")
+    s.view = PlotView::layers;
   else if (!view.empty() && view != "xy")
-    usage("--plot-view must be xy or xz, not '" + view + "'");
+    usage("--plot-view must be xy, xz or layers, not '" + view + "'");
   if (!layer.empty()) {
     if (layer.rfind("z=", 0) == 0) {
       s.layer_z = number(layer.substr(2));
@@ -59,11 +61,15 @@ PlotSelection parse_plot_selection(const std::string& layer, const std::string& 
   }
   if (s.time && (s.layer_index || s.layer_z))
     usage("--plot-layer and --plot-time cannot be combined");
+  if (s.view == PlotView::layers && (s.layer_index || s.layer_z))
+    usage("--plot-view layers shows a panel per layer; it cannot be combined with --plot-layer");
   return s;
 }
 
 std::string describe(const PlotSelection& s, long layer, double layer_z) {
-  std::string view = s.view == PlotView::xz ? ", seen from the front (XZ)" : "";
+  const std::string view = s.view == PlotView::xz       ? ", seen from the front (XZ)"
+                           : s.view == PlotView::layers ? ", layer by layer (XY)"
+                                                        : "";
   if (s.layer_index || s.layer_z) {
     if (layer < 0)
       return s.layer_z ? fmt::format("no layer at z = {:g} mm", *s.layer_z)

@@ -1,6 +1,7 @@
 #pragma once
 // What a --plot shows: the whole print, one layer (by index or z) or a time window, seen from
-// above (XY) or from the front (XZ). Parsed from the --plot-* options.
+// above (XY), from the front (XZ) or layer by layer (a grid of XY panels). Parsed from the
+// --plot-* options.
 
 #include <cmath>
 #include <cstdint>
@@ -15,8 +16,9 @@ namespace steadyfeed::cli {
 
 // The projection of the path panel.
 enum class PlotView {
-  xy,  // from above: x right, y up
-  xz,  // from the front: x right, z up
+  xy,      // from above: x right, y up
+  xz,      // from the front: x right, z up
+  layers,  // a grid of XY panels, one per layer shown (plot_layers.hpp)
 };
 
 // The part of the program a plot shows; everything when no field is set.
@@ -29,7 +31,7 @@ struct PlotSelection {
 };
 
 // Parses --plot-layer ("N" or "z=Z"), --plot-time ("T0:T1", either end may be empty) and
-// --plot-view ("xy", "xz"); empty strings leave the default. Throws Error(usage).
+// --plot-view ("xy", "xz", "layers"); empty strings leave the default. Throws Error(usage).
 PlotSelection parse_plot_selection(const std::string& layer, const std::string& time,
                                    const std::string& view);
 

@@ -28,7 +28,8 @@ void write_svg(const std::string& path, const PlotCollector& c, const PlotContex
   std::string body;
   body.reserve(1 << 20);
   double y = 100;
-  y = draw_path_panel(body, c, y);
+  y = c.selection().view == PlotView::layers ? draw_layers_panel(body, c, y)
+                                             : draw_path_panel(body, c, y);
   y = draw_speed_panel(body, c, ctx, y);
   y = draw_acceleration_panel(body, c, ctx, y);
   y = draw_jerk_panel(body, c, ctx, y);

@@ -9,6 +9,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -342,6 +344,164 @@ TEST(PlotSelection, TimeWindowAndFrontView) {
   EXPECT_EQ(run(sh_quote(benchy) + " -o /dev/null --plot x.svg --plot-layer -1").code, 2);
 }
 
+// One panel of the layers view, as drawn.
+struct LayerPanel {
+  std::vector<double> layer, z, frame, box;  // data-* attributes
+  std::string label;                         // the text above it
+  std::vector<Eigen::Vector2d> points;       // vertices of its extrusion paths [mm]
+};
+
+// The numbers of attribute `name` in the tag that starts `tag`.
+std::vector<double> tag_numbers(const std::string& tag, const std::string& name) {
+  const std::size_t a = tag.find(name + "='"), end = tag.find('>');
+  if (a == std::string::npos || a > end) return {};
+  std::vector<double> out;
+  const char* p = tag.c_str() + a + name.size() + 2;
+  for (char* next = nullptr;; p = next) {
+    const double v = std::strtod(p, &next);
+    if (next == p) break;
+    out.push_back(v);
+  }
+  return out;
+}
+
+// The panels of a layers view, each with its extrusion vertices mapped back to mm through its
+// frame and box.
+std::vector<LayerPanel> layer_panels(const std::string& svg) {
+  std::vector<LayerPanel> panels;
+  const std::string start = "<g class='layer-panel'";
+  for (std::size_t at = svg.find(start); at != std::string::npos; at = svg.find(start, at + 1)) {
+    const std::string part = svg.substr(at, svg.find("</g>\n</g>\n", at) - at);
+    LayerPanel p{tag_numbers(part, "data-layer"),
+                 tag_numbers(part, "data-z"),
+                 tag_numbers(part, "data-frame"),
+                 tag_numbers(part, "data-box"),
+                 "",
+                 {}};
+    std::smatch m;
+    if (std::regex_search(part, m, std::regex("<text[^>]*>(layer [^<]*)</text>"))) p.label = m[1];
+    if (p.frame.size() != 4 || p.box.size() != 4) return {};
+    static const std::regex path("<path class='extrusion'[^>]* d='([^']*)'");
+    for (auto it = std::sregex_iterator(part.begin(), part.end(), path);
+         it != std::sregex_iterator(); ++it) {
+      std::string d = (*it)[1];
+      std::replace(d.begin(), d.end(), 'M', ' ');
+      std::istringstream in(d);
+      for (double x, y; in >> x >> y;) {  // tenths of a pixel
+        const double u = (x / 10 - p.box[0]) / p.box[2],
+                     w = (p.box[1] + p.box[3] - y / 10) / p.box[3];
+        p.points.emplace_back(p.frame[0] + u * (p.frame[1] - p.frame[0]),
+                              p.frame[2] + w * (p.frame[3] - p.frame[2]));
+      }
+    }
+    panels.push_back(p);
+  }
+  return panels;
+}
+
+// Distance from q to the nearest XY segment of `moves` [mm].
+double distance_to(const std::vector<Extrusion>& moves, const Eigen::Vector2d& q) {
+  double best = INFINITY;
+  for (const Extrusion& m : moves) {
+    const Eigen::Vector2d a = m.from.head<2>(), b = m.to.head<2>(), ab = b - a;
+    const double u = std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (a + u * ab - q).norm());
+  }
+  return best;
+}
+
+// The layers view: the panels are the layers the README names (the multiples of the smallest
+// power of two that leaves at most 17 of them, and the last), counted by the naive reader; each
+// is labelled with its index and z, holds ticks of that z only, and draws its extrusion on that
+// layer's G-code moves.
+TEST(PlotLayers, OnePanelPerShownLayerWithOnlyItsZ) {
+  const std::vector<Extrusion> moves = naive_extrusions(benchy, {0, 0, 0});
+  const std::vector<std::vector<Extrusion>> layers = naive_layers(moves);
+  const long n = static_cast<long>(layers.size());
+  ASSERT_GT(n, 100);
+  long stride = 1;
+  while ((n - 1) / stride + 1 > 17) stride *= 2;
+  std::vector<long> expected;
+  for (long i = 0; i < n; i += stride) expected.push_back(i);
+  if (expected.back() != n - 1) expected.push_back(n - 1);
+
+  const fs::path dir = scratch();
+  const fs::path svg = dir / "layers.svg";
+  const auto r = run(sh_quote(benchy) + " --set machine.kinematics=cartesian --format bin -o " +
+                     sh_quote(dir / "ly.bin") + " --plot " + sh_quote(svg) + " --plot-view layers");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string text = read_file(svg);
+  EXPECT_LT(text.size(), 2u << 20);
+  const std::vector<LayerPanel> panels = layer_panels(text);
+  ASSERT_EQ(panels.size(), expected.size());
+  // The frame is set by every layer but the first (benchy's is a purge line across the bed).
+  std::vector<Extrusion> upper;
+  for (std::size_t i = 1; i < layers.size(); ++i)
+    upper.insert(upper.end(), layers[i].begin(), layers[i].end());
+  const std::array<double, 4> box = bounding_box(upper);
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    const LayerPanel& p = panels[k];
+    const long i = expected[k];
+    ASSERT_EQ(p.layer.size(), 1u);
+    EXPECT_EQ(p.layer[0], static_cast<double>(i));
+    const std::vector<Extrusion>& layer = layers[static_cast<std::size_t>(i)];
+    const double z = layer.front().to.z();
+    ASSERT_EQ(p.z.size(), 2u);
+    EXPECT_NEAR(p.z[0], z, 1e-9) << "layer " << i;
+    EXPECT_NEAR(p.z[1], z, 1e-9) << "layer " << i;
+    char label[64];
+    std::snprintf(label, sizeof label, "layer %ld, z = %g mm", i, z);
+    EXPECT_EQ(p.label.rfind(label, 0), 0u) << p.label << " is not " << label;
+    // One frame for all: the same span, holding the extrusion of the layers above the first.
+    EXPECT_NEAR(p.frame[1] - p.frame[0], panels[0].frame[1] - panels[0].frame[0], 1e-9);
+    EXPECT_NEAR(p.frame[3] - p.frame[2], panels[0].frame[3] - panels[0].frame[2], 1e-9);
+    EXPECT_LE(p.frame[0], box[0]);
+    EXPECT_GE(p.frame[1], box[1]);
+    EXPECT_LE(p.frame[2], box[2]);
+    EXPECT_GE(p.frame[3], box[3]);
+    // What is drawn lies on this layer's moves (within the blends' deviation and a pixel), and
+    // covers them: its extent is the layer's.
+    ASSERT_GE(p.points.size(), 2u) << "layer " << i;
+    const double px = (p.frame[1] - p.frame[0]) / p.box[2];  // [mm]
+    const std::array<double, 4> lb = bounding_box(layer);
+    std::array<double, 4> drawn{INFINITY, -INFINITY, INFINITY, -INFINITY};
+    double worst = 0;
+    for (const Eigen::Vector2d& q : p.points) {
+      worst = std::max(worst, distance_to(layer, q));
+      drawn[0] = std::min(drawn[0], q.x()), drawn[1] = std::max(drawn[1], q.x());
+      drawn[2] = std::min(drawn[2], q.y()), drawn[3] = std::max(drawn[3], q.y());
+    }
+    EXPECT_LT(worst, 0.1 + px) << "layer " << i;
+    for (std::size_t e = 0; e < 4; ++e) EXPECT_NEAR(drawn[e], lb[e], 0.5 + px) << "layer " << i;
+  }
+  ASSERT_TRUE(render(svg, dir / "layers.png", false));
+  EXPECT_GT(distinct_png_rows(dir / "layers.png"), 400u);
+  EXPECT_EQ(
+      run(sh_quote(benchy) + " -o /dev/null --plot x.svg --plot-view layers --plot-layer 3").code,
+      2);
+}
+
+// A vase-mode spiral in the layers view: one panel, whose z range is the whole spiral's.
+TEST(PlotLayers, SpiralIsOnePanel) {
+  const fs::path dir = scratch();
+  {
+    std::ofstream list(dir / "spiral_layers.xyz");
+    for (int i = 0; i < 2000; ++i) {
+      const double a = 2 * M_PI * i / 200.0;
+      list << 30 * std::cos(a) << ' ' << 30 * std::sin(a) << ' ' << 0.2 + 0.02 * i / 200.0 << '\n';
+    }
+  }
+  const fs::path svg = dir / "spiral_layers.svg";
+  const auto r = run(sh_quote(dir / "spiral_layers.xyz") + " --format bin -o " +
+                     sh_quote(dir / "sl.bin") + " --plot " + sh_quote(svg) + " --plot-view layers");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<LayerPanel> panels = layer_panels(read_file(svg));
+  ASSERT_EQ(panels.size(), 1u);
+  ASSERT_EQ(panels[0].z.size(), 2u);
+  EXPECT_NEAR(panels[0].z[0], 0.2, 1e-9);
+  EXPECT_NEAR(panels[0].z[1], 0.2 + 0.02 * 1999 / 200.0, 1e-9);
+}
+
 // Long: every slicer file of the corpus, whole print on the default delta: size bound and both
 // renderers.
 TEST(PlotCorpus, EverySlicerFileIsBoundedAndRenders) {
@@ -352,17 +512,19 @@ TEST(PlotCorpus, EverySlicerFileIsBoundedAndRenders) {
       {"slicer/gcode-preview/puzzle_all.gcode", "-64,-56,0"},
       {"slicer/gcode-preview/svelte-demo/benchy.gcode", "-98,-100,0"}};
   const fs::path dir = scratch();
-  for (const auto& [file, shift] : files) {
-    const fs::path svg = dir / "corpus.svg";
-    const auto r = run(sh_quote(corpus / file) + " --translate " + shift + " --format bin -o " +
-                       sh_quote(dir / "c.bin") + " --plot " + sh_quote(svg));
-    ASSERT_EQ(r.code, 0) << file << r.err;
-    EXPECT_LT(fs::file_size(svg), 2u << 20) << file;
-    for (bool browser : {false, true}) {
-      ASSERT_TRUE(render(svg, dir / "corpus.png", browser)) << file;
-      EXPECT_GT(distinct_png_rows(dir / "corpus.png"), 400u) << file;
+  for (const auto& [file, shift] : files)
+    for (const std::string view : {"xy", "layers"}) {
+      const fs::path svg = dir / "corpus.svg";
+      const auto r =
+          run(sh_quote(corpus / file) + " --translate " + shift + " --format bin -o " +
+              sh_quote(dir / "c.bin") + " --plot " + sh_quote(svg) + " --plot-view " + view);
+      ASSERT_EQ(r.code, 0) << file << r.err;
+      EXPECT_LT(fs::file_size(svg), 2u << 20) << file;
+      for (bool browser : {false, true}) {
+        ASSERT_TRUE(render(svg, dir / "corpus.png", browser)) << file;
+        EXPECT_GT(distinct_png_rows(dir / "corpus.png"), 400u) << file;
+      }
     }
-  }
 }
 
 }  // namespace
