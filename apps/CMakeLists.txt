@@ -10,11 +10,15 @@ add_executable(planner_cli
   planner_cli/planner_cli_report.cpp
   planner_cli/plot_collector.cpp
   planner_cli/plot_envelope.cpp
+  planner_cli/plot_layers.cpp
+  planner_cli/plot_layers_panel.cpp
+  planner_cli/plot_path_draw.cpp
   planner_cli/plot_path_panel.cpp
   planner_cli/plot_selection.cpp
   planner_cli/plot_summary_panel.cpp
   planner_cli/plot_time_panels.cpp
   planner_cli/plot_trace.cpp
+  planner_cli/plot_trace_feed.cpp
   planner_cli/svg_plot.cpp
   planner_cli/svg_writer.cpp
 )
