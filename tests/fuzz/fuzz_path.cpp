@@ -1,8 +1,9 @@
 // libFuzzer target for build_paths() and the Stepper in both modes.
 //
 // Input layout (missing bytes read as 0):
-//   byte 0   bits 0-1 blend shape, bit 2 tolerance sizing, bit 3 angles and merge distance
-//            follow, bit 4 overrides follow, bits 5-7 coordinate scale
+//   byte 0   bits 0-1 blend shape (parabola, rational, circular, g2), bit 2 tolerance sizing,
+//            bit 3 angles and merge distance follow, bit 4 overrides follow, bits 5-7
+//            coordinate scale
 //   settings one selector byte each (see Bytes::setting): blend size, weight, speed,
 //            acceleration, servo period [, merge distance, collinear and reversal angle]
 //            [, override count, then per override: vertex, shape/sizing byte, size, weight]
@@ -143,7 +144,7 @@ class Bytes {
 
 BlendSettings decode_blend(std::uint8_t kind, Bytes& in) {
   BlendSettings b;
-  b.shape = static_cast<BlendShape>((kind & 3u) % 3u);
+  b.shape = static_cast<BlendShape>(kind & 3u);  // all four shapes, G2 included
   b.sizing = (kind & 4u) != 0 ? BlendSizing::tolerance : BlendSizing::delta;
   b.size = in.setting(b.sizing == BlendSizing::tolerance ? 0.05 : 1.0);
   b.weight = in.setting(2.0);

@@ -16,8 +16,10 @@
 #include <set>
 #include <sstream>
 #include <variant>
+#include <vector>
 
 #include "steadyfeed/plan/error.hpp"
+#include "steadyfeed/plan/path_builder.hpp"
 
 namespace steadyfeed {
 namespace {
@@ -557,6 +559,62 @@ TEST(ConfigBlend, OverridesClearEachOther) {
   EXPECT_EQ(c.planner.path.blend.sizing, BlendSizing::tolerance);
   EXPECT_EQ(flatten(c)[find_key(c, "planner.blend.delta")].second, "null");
   EXPECT_NO_THROW(validate_config(c));
+}
+
+// Builds a square corner (turn 90 deg at (10, 0, 0)) with the config's path settings and checks
+// from the blend's points alone that it is a G2 blend: its middle lies at the tolerance from the
+// vertex, and its curvature at both ends is zero, where any quadratic blend's is
+// sin(theta) / (2 delta) = 0.5 / delta.
+void expect_g2_corner(const Config& config, double tolerance) {
+  const std::vector<Eigen::Vector3d> points{{0, 0, 0}, {10, 0, 0}, {10, 10, 0}};
+  const PathSet set = build_paths(points, config.planner.path);
+  ASSERT_EQ(set.runs.size(), 1u);
+  const Path& path = set.runs[0];
+  ASSERT_EQ(path.size(), 3u);
+  const Segment<double>& blend = path.segment(1);
+  EXPECT_EQ(blend.kind, SegmentKind::g2);
+  const Eigen::Vector3d vertex = points[1];
+  EXPECT_NEAR((blend.point(0.5) - vertex).norm(), tolerance, 1e-12);
+  // Curvature from three points: 4 |(p2 - p1) x (p1 - p0)| / (|p2 - p1| |p1 - p0| |p2 - p0|).
+  const auto curvature = [&](double u0, double h) {
+    const Eigen::Vector3d a = blend.point(u0), b = blend.point(u0 + h), c = blend.point(u0 + 2 * h);
+    return 2 * (b - a).cross(c - b).norm() / ((b - a).norm() * (c - b).norm() * (c - a).norm());
+  };
+  // Over [0, 2h] the G2 blend's curvature rises from zero to about 5.6 h / delta (docs/math.md:
+  // dkappa/ds(0) = 3.5 sin(theta) / delta^2, s = 1.6 delta u), 6e-4 / delta at h = 1e-4.
+  const double delta = (blend.p0 - vertex).norm();
+  EXPECT_LT(curvature(0.0, 1e-4), 0.01 / delta);
+  EXPECT_LT(curvature(1.0 - 2e-4, 1e-4), 0.01 / delta);
+}
+
+TEST(ConfigBlend, G2ShapeFromYamlBuildsG2Blends) {
+  const Config c =
+      load_config_string("planner:\n  blend:\n    shape: g2\n    tolerance: 0.04\n", "test.yaml");
+  EXPECT_EQ(c.planner.path.blend.shape, BlendShape::g2);
+  EXPECT_EQ(flatten(c)[find_key(c, "planner.blend.shape")].second, "g2");
+  EXPECT_NO_THROW(validate_config(c));
+  expect_g2_corner(c, 0.04);
+  EXPECT_TRUE(load_config_string(to_yaml(c), "to_yaml") == c);
+}
+
+TEST(ConfigBlend, G2ShapeFromOverrideBuildsG2Blends) {
+  Config c = default_config();
+  ASSERT_NE(c.planner.path.blend.shape, BlendShape::g2);
+  apply_override(c, "planner.blend.shape=g2");
+  apply_override(c, "planner.blend.tolerance=0.03");
+  EXPECT_EQ(c.planner.path.blend.shape, BlendShape::g2);
+  EXPECT_NO_THROW(validate_config(c));
+  expect_g2_corner(c, 0.03);
+}
+
+TEST(ConfigBlend, BadShapeNamesTheKeyAndG2) {
+  const Error e = yaml_error("planner:\n  blend:\n    shape: G2\n");
+  expect_at(e, 3, 12, "planner.blend.shape");
+  EXPECT_TRUE(contains(e.message(), "G2")) << e.message();
+  EXPECT_TRUE(contains(e.message(), "circular, g2")) << e.message();
+  const Error o = override_error("planner.blend.shape=g2blend");
+  expect_override(o, "planner.blend.shape=g2blend", "planner.blend.shape");
+  EXPECT_TRUE(contains(o.message(), "circular, g2")) << o.message();
 }
 
 TEST(ConfigBlend, ValidateChecksHandBuiltSize) {
