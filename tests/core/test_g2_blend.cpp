@@ -176,14 +176,14 @@ TEST(G2Blend, BuilderCapsCollinearReversalAndReport) {
 }
 
 TEST(G2Blend, ArcLengthAndItsFittedInverseMatchQuadrature) {
-  for (double deg : {3.0, 20.0, 90.0, 160.0, 175.0}) {
+  for (double deg : {3.0, 20.0, 90.0, 125.0, 160.0, 175.0}) {
     const Corner c = corner(deg * M_PI / 180, 0.7);
     Path path;
     path.append(Segment<double>::blend(SegmentKind::g2, Eigen::Vector3d(5, 6, 7), -c.delta * c.d_in,
                                        c.delta * c.d_out, 1.0));
     const auto poly = control_polygon(-c.delta * c.d_in, c.delta * c.d_out);
-    // Corners up to about 100 degrees answer from the fitted pieces, sharper ones by Newton.
-    EXPECT_EQ(path.has_inverse(0), deg <= 90) << deg;
+    // Corners up to about 130 degrees answer from the fitted pieces, sharper ones by Newton.
+    EXPECT_EQ(path.has_inverse(0), deg <= 130) << deg;
     for (int k = 0; k <= 64; ++k) {
       const double u = k / 64.0;
       const long double s = ref::bezier_length(poly, u);
@@ -192,6 +192,41 @@ TEST(G2Blend, ArcLengthAndItsFittedInverseMatchQuadrature) {
       EXPECT_NEAR(path.parameter_at(0, static_cast<double>(s), 0.5), u, 1e-12) << deg;
     }
   }
+}
+
+TEST(G2Blend, FittedPiecesMatchQuadratureBetweenTheirNodes) {
+  // u(s) and du/ds from the fitted pieces at random arc lengths, against the arc length and the
+  // speed of the explicit Bernstein curve in long double: s(u(s)) within the fit's tolerance
+  // (32 eps max(length, 1 mm) against the Gauss table, itself within 1e-14 relative) and
+  // du/ds |b'(u)| within 1e-11 of 1, on every piece, mirrored half included, general (4 a
+  // half) and paired (32 or 64) alike: delta 4 mm and 120-130 degrees take paired pieces.
+  std::mt19937_64 rng(20);
+  for (double deg : {5.0, 45.0, 100.0, 120.0, 130.0})
+    for (double delta : {0.05, 0.7, 4.0}) {
+      const Corner c = corner(deg * M_PI / 180, delta);
+      Path path;
+      path.append(Segment<double>::blend(SegmentKind::g2, Eigen::Vector3d(-3, 2, 9),
+                                         -c.delta * c.d_in, c.delta * c.d_out, 1.0));
+      ASSERT_TRUE(path.has_inverse(0)) << deg << " " << delta;
+      const auto poly = control_polygon(-c.delta * c.d_in, c.delta * c.d_out);
+      const double length = path.segment(0).length;
+      std::uniform_real_distribution<double> along(0.0, length);
+      for (int k = 0; k < 64; ++k) {
+        const double s = k == 0 ? 0.0 : k == 1 ? length : along(rng);
+        const auto r = path.fitted(0, s);
+        const long double back = ref::bezier_length(poly, r.u);
+        EXPECT_NEAR(static_cast<double>(back), s, 5e-14 * std::max(length, 1.0))
+            << deg << " " << delta << " s " << s;
+        // A general piece may lack an accurate rate (du_ds = 0: the tick takes 1 / |b'|); a
+        // paired one may not.
+        if (path.segment(0).g2_pieces > BasicPath<double>::g2_general_pieces) {
+          EXPECT_GT(r.du_ds, 0.0) << deg << " " << delta << " s " << s;
+        }
+        if (r.du_ds == 0) continue;
+        const long double rate = r.du_ds * ref::bezier_speed(poly, r.u);
+        EXPECT_NEAR(static_cast<double>(rate), 1.0, 1e-11) << deg << " " << delta << " s " << s;
+      }
+    }
 }
 
 // A zigzag of G2 corners sized by tolerance.

@@ -46,6 +46,9 @@ class ArcLengthInverse {
   int terms() const noexcept { return terms_; }
   // True when the fit took the legs as equal and solved half its nodes.
   bool symmetric() const noexcept { return symmetric_; }
+  // True for a fit of at most max_terms / 2 terms stored beside its rate's coefficients, so that
+  // u and du/ds come from one two-lane pass (the G2 blend's pieces).
+  bool paired() const noexcept { return paired_; }
 
   // u [-] at arc length s [mm] from the blend's start, clamped to [0, 1].
   Scalar operator()(Scalar s) const noexcept {
@@ -67,12 +70,23 @@ class ArcLengthInverse {
       const auto both = odd_and_rate(x);
       r.u = both[0];
       r.du_ds = both[1];
+    } else if (paired_) {
+      const auto both = paired_and_rate(x);
+      r.u = both[0];
+      r.du_ds = both[1];
     } else {
       r.u = evaluate(x);
       r.du_ds = derivative(x) * scale_;
     }
     r.u = std::min(std::max(r.u, Scalar(0)), Scalar(1));
     return r;
+  }
+
+  // A paired() fit's u [-], clamped to [0, 1], and du/ds [1/mm] (0 unless has_rate()) at
+  // x = s scale() - 1 in [-1, 1], for a caller that has x already (a G2 blend's piece pick).
+  Rate paired_rate(Scalar x) const noexcept {
+    const auto both = paired_and_rate(x);
+    return {std::min(std::max(both[0], Scalar(0)), Scalar(1)), has_rate_ ? both[1] : Scalar(0)};
   }
 
  private:
@@ -84,6 +98,7 @@ class ArcLengthInverse {
   Scalar evaluate(Scalar x) const noexcept {
     static_assert(max_terms == 16, "evaluate() is written out for 16 terms");
     if (symmetric_) return odd_and_rate(x)[0];
+    if (paired_) return paired_and_rate(x)[0];
     const Scalar x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
     const auto& c = coef_;
     const Scalar p01 = c[0] + c[1] * x, p23 = c[2] + c[3] * x, p45 = c[4] + c[5] * x,
@@ -119,13 +134,27 @@ class ArcLengthInverse {
     return Pair(Scalar(0.5) + x * sums[0], sums[1]);
   }
 
+  // A paired fit's u and du/ds at x: pairs (c_k, r_k), k < max_terms / 2, with u = sum c_k x^k
+  // and du/ds = sum r_k x^k, in the two lanes of one Estrin scheme: the odd fit's cost for a
+  // polynomial of no symmetry.
+  Eigen::Array<Scalar, 2, 1> paired_and_rate(Scalar x) const noexcept {
+    using Pair = Eigen::Array<Scalar, 2, 1>;
+    const auto c = [this](int k) { return Eigen::Map<const Pair>(coef_.data() + 2 * k); };
+    const Scalar x2 = x * x, x4 = x2 * x2;
+    const Pair p01 = c(0) + c(1) * x, p23 = c(2) + c(3) * x, p45 = c(4) + c(5) * x,
+               p67 = c(6) + c(7) * x;
+    return (p01 + p23 * x2) + (p45 + p67 * x2) * x4;
+  }
+
   // General fit: monomial coefficients in x = s scale - 1 [-]. Odd fit: pairs (a_m, r_m) with
-  // u - 1/2 = x sum a_m x^(2m) [-] and du/ds = sum r_m x^(2m) [1/mm].
+  // u - 1/2 = x sum a_m x^(2m) [-] and du/ds = sum r_m x^(2m) [1/mm]. Paired fit: pairs
+  // (c_k, r_k) with u = sum c_k x^k [-] and du/ds = sum r_k x^k [1/mm].
   std::array<Scalar, max_terms> coef_{};
   Scalar scale_ = 0;        // 2 / length [1/mm]
   int terms_ = 0;           // terms used; 0 = no fit
   bool symmetric_ = false;  // fitted as an odd polynomial about u = 1/2
   bool has_rate_ = false;   // du/ds met rate_tolerance at both ends
+  bool paired_ = false;     // at most max_terms / 2 terms, beside the rate's
 };
 
 }  // namespace steadyfeed

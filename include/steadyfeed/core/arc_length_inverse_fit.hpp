@@ -100,18 +100,14 @@ class ArcLengthInverseFitter {
   // `arc(u)`, the arc length from the piece's start to u [mm], at points between the nodes and
   // at both ends, and its rate with `speed(u)` = |b'(u)| [mm]: the fewest of 8, 10, ..,
   // max_terms terms that meet the tolerance, or no fit (valid() false). For curves whose u(s)
-  // needs more terms than max_terms in one piece (the G2 blend, BasicPath::g2_fit_pieces).
+  // needs more terms than max_terms in one piece.
   template <typename Solve, typename Arc, typename Speed>
   static Inverse fit_piece(Scalar length, const Solve& u_at, const Arc& arc, const Speed& speed) {
     if (!(length > Scalar(0)) || !std::isfinite(static_cast<double>(length))) return Inverse{};
     for (int terms = 8; terms <= max_terms; terms += 2) {
-      const Work& x = chebyshev_points(terms);
-      Work u{};
-      for (int j = 0; j < terms; ++j)
-        u[j] = static_cast<double>(u_at(static_cast<Scalar>((x[j] + 1) / 2) * length));
-      const Work coef = interpolate(u, terms);
       Inverse out;
       out.scale_ = Scalar(2) / length;
+      const Work coef = piece_coefficients(length, u_at, terms);
       for (int i = 0; i < max_terms; ++i) out.coef_[i] = static_cast<Scalar>(coef[i]);
       if (!piece_meets_tolerance(length, arc, speed, out)) continue;
       out.terms_ = terms;
@@ -120,16 +116,40 @@ class ArcLengthInverseFitter {
     return Inverse{};
   }
 
+  // fit_piece() with max_terms / 2 terms stored beside the coefficients of its rate du/ds
+  // (paired()), so that a tick gets both from one two-lane pass; no fit where that many terms
+  // miss the tolerance (the caller then takes shorter pieces). Checked as fit_piece()'s.
+  template <typename Solve, typename Arc, typename Speed>
+  static Inverse fit_piece_paired(Scalar length, const Solve& u_at, const Arc& arc,
+                                  const Speed& speed) {
+    if (!(length > Scalar(0)) || !std::isfinite(static_cast<double>(length))) return Inverse{};
+    constexpr int terms = max_terms / 2;
+    Inverse out;
+    out.scale_ = Scalar(2) / length;
+    out.paired_ = true;
+    const Work coef = piece_coefficients(length, u_at, terms);
+    // u = sum c_k x^k and du/ds = scale du/dx = sum (k + 1) c_(k+1) scale x^k, side by side.
+    const double scale = static_cast<double>(out.scale_);
+    for (int k = 0; k < terms; ++k) {
+      out.coef_[2 * k] = static_cast<Scalar>(coef[k]);
+      out.coef_[2 * k + 1] = static_cast<Scalar>((k + 1) * coef[k + 1] * scale);
+    }
+    if (!piece_meets_tolerance(length, arc, speed, out, 2 * terms)) return Inverse{};
+    out.terms_ = terms;
+    return out;
+  }
+
  private:
-  // fit_piece()'s check: |arc(u(s)) - s| at 2 max_terms + 1 arc lengths clustered towards the
-  // piece's ends (where the interpolation error is largest), ends included; sets has_rate_
-  // where du/ds |b'| is within rate_tolerance of 1 at both ends.
+  // fit_piece()'s check: |arc(u(s)) - s| at the checks + 1 arc lengths
+  // (1 - cos(pi k / checks)) length / 2, clustered towards the piece's ends (where the
+  // interpolation error is largest), ends included; with checks = 2 n for an n-term fit they are
+  // the extrema of T_n, where its error peaks, and the points halfway between them in angle.
+  // Sets has_rate_ where du/ds |b'| is within rate_tolerance of 1 at both ends.
   template <typename Arc, typename Speed>
-  static bool piece_meets_tolerance(Scalar length, const Arc& arc, const Speed& speed,
-                                    Inverse& out) {
+  static bool piece_meets_tolerance(Scalar length, const Arc& arc, const Speed& speed, Inverse& out,
+                                    int checks = 2 * max_terms + 1) {
     const Scalar tolerance = Scalar(Inverse::tolerance_eps) *
                              std::numeric_limits<Scalar>::epsilon() * std::max(length, Scalar(1));
-    constexpr int checks = 2 * max_terms + 1;
     const double pi = std::acos(-1.0);
     for (int k = 0; k <= checks; ++k) {
       const Scalar s = static_cast<Scalar>((1 - std::cos(pi * k / checks)) / 2) * length;
@@ -147,6 +167,17 @@ class ArcLengthInverseFitter {
 
   // Planning-time scratch: coefficients or samples, with room for the s(t) polynomial.
   using Work = std::array<double, max_terms + 1>;
+
+  // Monomial coefficients in x in [-1, 1] of the `terms`-point interpolant of u(s) on a piece of
+  // `length` [mm], from u_at(s) at its Chebyshev points (coefficients past terms are zero).
+  template <typename Solve>
+  static Work piece_coefficients(Scalar length, const Solve& u_at, int terms) {
+    const Work& x = chebyshev_points(terms);
+    Work u{};
+    for (int j = 0; j < terms; ++j)
+      u[j] = static_cast<double>(u_at(static_cast<Scalar>((x[j] + 1) / 2) * length));
+    return interpolate(u, terms);
+  }
 
   // The blend's control polygon as double vectors: b'(u) = 2 (in + u bend), b'(1) = 2 out.
   struct Legs {

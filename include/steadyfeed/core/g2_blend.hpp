@@ -53,8 +53,16 @@ class G2Blend {
   // b'' = g''(u) e0 + g''(v) e2 with v = 1 - u. The factored weights give u = 0 and 1 the ends
   // exactly (g(1) = 0 with no cancellation).
   Jet jet(Scalar u) const noexcept {
-    const Weights a = weights(u), b = weights(Scalar(1) - u);
-    return {a.g * e0_ + b.g * e2_, a.g1 * e0_ - b.g1 * e2_, a.g2 * e0_ + b.g2 * e2_};
+    // Both legs' weights side by side, lane 0 at t = u and lane 1 at t = 1 - u: the operations
+    // of weights(), lane by lane (the same results), in two-lane instructions.
+    using Pair = Eigen::Array<Scalar, 2, 1>;
+    const Scalar c = Scalar(4 * g2_inner - 1);
+    const Pair t(u, Scalar(1) - u);
+    const Pair w = Scalar(1) - t, ct = c * t;
+    const Pair w2 = w * w;
+    const Pair g = w2 * w * (Scalar(1) + ct), g1 = w2 * ((c - Scalar(3)) - Scalar(4) * ct),
+               g2 = Scalar(6) * w * ((Scalar(1) - c) + Scalar(2) * ct);
+    return {g[0] * e0_ + g[1] * e2_, g1[0] * e0_ - g1[1] * e2_, g2[0] * e0_ + g2[1] * e2_};
   }
 
   // Position b(u) [mm].

@@ -50,10 +50,17 @@ class BasicPath {
   static constexpr int max_newton_steps = 12;
   // Segments a cursor scans linearly before it switches to binary search.
   static constexpr std::size_t linear_scan = 8;
-  // Fitted pieces of u(s) per G2 blend, each an eighth of its length: the first half is
-  // fitted and the second mirrors it, u(s) = 1 - u(length - s). One 16-term polynomial over
-  // the whole blend stops at 1e-8 mm; eighths reach rounding up to about 100 degrees.
-  static constexpr int g2_fit_pieces = 4;
+  // Fitted pieces of u(s) over the first half of a G2 blend, of equal length, the second half
+  // mirroring it, u(s) = 1 - u(length - s). First g2_general_pieces general fits of 8 to 16
+  // terms (0.6 KB a blend; up to about 100 degrees); where they miss, g2_min_pieces or twice as
+  // many 8-term paired fits (u and du/ds in one two-lane pass, 4.6 or 9.2 KB a blend), which
+  // must also meet the rate tolerance. u(s) has a branch point about a quarter of delta before
+  // the blend's start whatever the angle, which sets the minimum, and one beside its middle
+  // that closes in as (pi - theta)^2, which sets the most: 32 paired pieces reach about 110
+  // degrees, 64 about 130 (docs/math.md). Sharper blends keep the Newton solve.
+  static constexpr int g2_general_pieces = 4;
+  static constexpr int g2_min_pieces = 32;
+  static constexpr int g2_max_pieces = 64;
 
   // A position on the path.
   struct Location {
@@ -69,6 +76,7 @@ class BasicPath {
     segment.start = length_;
     segment.table = -1;
     segment.inverse = -1;
+    segment.g2_pieces = 0;
     switch (segment.kind) {
       case SegmentKind::line:
         segment.length = (segment.p2 - segment.p0).norm();
@@ -107,7 +115,7 @@ class BasicPath {
                std::size_t corners, std::size_t g2 = 0) {
     segments_.reserve(segments);
     parabolas_.reserve(parabolas);
-    inverses_.reserve(parabolas + g2 * static_cast<std::size_t>(g2_fit_pieces));
+    inverses_.reserve(parabolas + g2 * static_cast<std::size_t>(g2_min_pieces));
     tables_.reserve(rationals);
     corners_.reserve(corners);
   }
@@ -180,7 +188,7 @@ class BasicPath {
   }
 
   // Parameter u in segment i whose arc length from the segment start is `s_local` [mm], for any
-  // `guess` in [0, 1]. Flat parabolic blends and G2 blends up to about 100 degrees answer from
+  // `guess` in [0, 1]. Flat parabolic blends and G2 blends up to about 130 degrees answer from
   // their fitted inverse (see ArcLengthInverse, has_inverse(), fitted()); every other blend by
   // a safeguarded Newton iteration from
   // `guess`: at most max_newton_steps steps, each kept inside a bracket of the root that is
@@ -245,15 +253,18 @@ class BasicPath {
     const Segment<Scalar>& seg = segments_[i];
     const auto first = static_cast<std::size_t>(seg.inverse);
     if (seg.kind != SegmentKind::g2) return rate_of(inverses_[first], s_local);
-    // Pieces of equal length: scale() = 2 / piece gives the index without a division.
-    const Scalar half = seg.length / Scalar(2), to_piece = inverses_[first].scale() / Scalar(2);
-    const bool mirrored = s_local > half;
-    const Scalar s = mirrored ? seg.length - s_local : s_local;
-    const int p = std::min(static_cast<int>(s * to_piece), g2_fit_pieces - 1);
-    const Scalar piece = seg.length / Scalar(2 * g2_fit_pieces);
-    auto r = rate_of(inverses_[first + static_cast<std::size_t>(p)], s - Scalar(p) * piece);
-    if (mirrored) r.u = Scalar(1) - r.u;
-    return r;
+    return g2_fitted(seg, s_local);
+  }
+
+  // Asks the cache for the fitted pieces of segment i if it is a G2 blend (a hint, no effect on
+  // results): called as a tick enters the segment before, it hides the memory latency of a
+  // path of short G2 blends, whose pieces do not all stay in cache.
+  void prefetch_g2(std::size_t i) const noexcept {
+    if (i >= segments_.size() || segments_[i].g2_pieces == 0 || segments_[i].inverse < 0) return;
+    const auto first = static_cast<std::size_t>(segments_[i].inverse);
+    const auto* begin = reinterpret_cast<const char*>(&inverses_[first]);
+    const std::size_t bytes = sizeof(ArcLengthInverse<Scalar>) * segments_[i].g2_pieces;
+    for (std::size_t b = 0; b < bytes; b += 64) __builtin_prefetch(begin + b);  // 64-byte lines
   }
 
   // The fitted u(s) of segment i (a G2 blend's first piece), or an empty fit (valid() false)
@@ -333,35 +344,107 @@ class BasicPath {
     seg.inverse = static_cast<std::int32_t>(inverses_.size() - 1);
   }
 
+  // fitted() on a G2 blend: its piece, mirrored past the middle. Pieces of equal length:
+  // t = s scale() / 2 counts piece lengths, its whole part is the piece and 2 frac(t) - 1 the
+  // piece's own variable, with no division and no second rounding of s.
+  typename ArcLengthInverse<Scalar>::Rate g2_fitted(const Segment<Scalar>& seg,
+                                                    Scalar s_local) const noexcept {
+    const auto first = static_cast<std::size_t>(seg.inverse);
+    const bool mirrored = s_local > seg.length * Scalar(0.5);
+    const Scalar s = mirrored ? seg.length - s_local : s_local;
+    const Scalar t = s * (inverses_[first].scale() * Scalar(0.5));
+    const int p = std::min(static_cast<int>(t), static_cast<int>(seg.g2_pieces) - 1);
+    const ArcLengthInverse<Scalar>& fit = inverses_[first + static_cast<std::size_t>(p)];
+    const Scalar frac = t - static_cast<Scalar>(p);
+    auto r = fit.paired() ? fit.paired_rate(Scalar(2) * frac - Scalar(1))
+                          : rate_of(fit, frac * (seg.length / Scalar(2 * g2_general_pieces)));
+    if (mirrored) r.u = Scalar(1) - r.u;
+    return r;
+  }
+
   static typename ArcLengthInverse<Scalar>::Rate rate_of(const ArcLengthInverse<Scalar>& fit,
                                                          Scalar s) noexcept {
     if (fit.has_rate()) return fit.with_rate(s);
     return {fit(s), Scalar(0)};
   }
 
-  // Fits u(s) of G2 segment i in g2_fit_pieces pieces over its first half when its legs are
-  // equal (every blend the builder makes), so that its speed is even about u = 1/2, and every
-  // piece reaches rounding (corners up to about 100 degrees); the nodes come from the Newton
-  // solve on the segment's arc-length table, which also checks them. Planning time.
+  // Fits u(s) of G2 segment i in Segment::g2_pieces pieces over its first half when its legs are
+  // equal (every blend the builder makes), so that its speed is even about u = 1/2: the general
+  // pieces, or else the fewest paired pieces, from g2_min_pieces doubling up to g2_max_pieces,
+  // that all meet the tolerance; the nodes come from the Newton solve on the segment's
+  // arc-length table, which also checks them. Planning time.
   void fit_g2_inverse(std::size_t i) {
     const Segment<Scalar>& seg = segments_[i];
     const G2Blend<3, Scalar> curve = seg.local_g2();
     const double in2 = static_cast<double>(curve.e0().squaredNorm()),
                  out2 = static_cast<double>(curve.e2().squaredNorm());
     if (!(std::fabs(in2 - out2) <= 8 * std::numeric_limits<double>::epsilon() * in2)) return;
+    const std::size_t first = inverses_.size();
+    if (fit_g2_general(i, curve)) {
+      segments_[i].inverse = static_cast<std::int32_t>(first);
+      segments_[i].g2_pieces = static_cast<std::uint8_t>(g2_general_pieces);
+      return;
+    }
+    inverses_.resize(first);  // drop the general pieces that were fitted
+    for (int pieces = g2_min_pieces; pieces <= g2_max_pieces; pieces *= 2) {
+      if (fit_g2_pieces(i, curve, pieces)) {
+        segments_[i].inverse = static_cast<std::int32_t>(first);
+        segments_[i].g2_pieces = static_cast<std::uint8_t>(pieces);
+        return;
+      }
+      inverses_.resize(first);  // drop the pieces of the failed attempt
+    }
+  }
+
+  // Appends g2_general_pieces general fits (8 to 16 terms) of G2 segment i's first half to
+  // inverses_; false at the first that misses the tolerance (the caller then drops them). A
+  // piece whose rate misses its tolerance is kept: its ticks take 1 / |b'| (du_ds = 0).
+  bool fit_g2_general(std::size_t i, const G2Blend<3, Scalar>& curve) {
+    const Segment<Scalar>& seg = segments_[i];
     const auto& table = tables_[static_cast<std::size_t>(seg.table)];
-    const Scalar piece = seg.length / Scalar(2 * g2_fit_pieces);
-    std::array<ArcLengthInverse<Scalar>, g2_fit_pieces> fits;
-    for (int k = 0; k < g2_fit_pieces; ++k) {
+    const Scalar piece = seg.length / Scalar(2 * g2_general_pieces);
+    for (int k = 0; k < g2_general_pieces; ++k) {
       const Scalar s0 = Scalar(k) * piece;
-      fits[static_cast<std::size_t>(k)] = ArcLengthInverseFitter<Scalar>::fit_piece(
+      const auto fit = ArcLengthInverseFitter<Scalar>::fit_piece(
           piece, [&](Scalar s) { return parameter_at(i, s0 + s, Scalar(0.5)); },
           [&](Scalar u) { return table.at(curve, u) - s0; },
           [&](Scalar u) { return curve.speed(u); });
-      if (!fits[static_cast<std::size_t>(k)].valid()) return;
+      if (!fit.valid()) return false;
+      inverses_.push_back(fit);
     }
-    segments_[i].inverse = static_cast<std::int32_t>(inverses_.size());
-    for (const auto& fit : fits) inverses_.push_back(fit);
+    return true;
+  }
+
+  // Appends `pieces` paired fits of G2 segment i's first half to inverses_; false at the first
+  // that misses the tolerance (the caller then drops them). The two pieces most likely to miss
+  // are fitted first, the one where the blend meets its line and the one at its middle (each
+  // next to a branch point of u(s)), so that too few pieces cost two fits, not all of them.
+  bool fit_g2_pieces(std::size_t i, const G2Blend<3, Scalar>& curve, int pieces) {
+    const Segment<Scalar>& seg = segments_[i];
+    const auto& table = tables_[static_cast<std::size_t>(seg.table)];
+    const Scalar piece = seg.length / Scalar(2 * pieces);
+    const std::size_t first = inverses_.size();
+    inverses_.resize(first + static_cast<std::size_t>(pieces));
+    for (int j = 0; j < pieces; ++j) {
+      const int k = j == 0 ? 0 : j == 1 ? pieces - 1 : j - 1;  // 0, last, 1, 2, ..
+      const Scalar s0 = Scalar(k) * piece;
+      // Newton from u = s / length (the speed varies by less than 1.4 over the blend), then one
+      // more step: parameter_at() stops at 4 eps max(length, 1 mm), and on a piece this short
+      // that noise in the nodes would show in the rate.
+      const auto node = [&](Scalar s) {
+        const Scalar u = parameter_at(i, s0 + s, (s0 + s) / seg.length);
+        return u - (table.at(curve, u) - (s0 + s)) / curve.speed(u);
+      };
+      const auto fit = ArcLengthInverseFitter<Scalar>::fit_piece_paired(
+          piece, node, [&](Scalar u) { return table.at(curve, u) - s0; },
+          [&](Scalar u) { return curve.speed(u); });
+      // A piece without an accurate rate would send its ticks to the square root and division
+      // of the general jet; in float no fit has one, and the fit serves u alone.
+      constexpr bool rate_possible = std::numeric_limits<Scalar>::digits >= 53;
+      if (!fit.valid() || (rate_possible && !fit.has_rate())) return false;
+      inverses_[first + static_cast<std::size_t>(k)] = fit;
+    }
+    return true;
   }
 
   // On huge pages once large (HugePageAllocator): long runs are built with far fewer faults.

@@ -42,6 +42,7 @@ struct Segment {
   using Vector = Eigen::Matrix<Scalar, 3, 1>;
 
   SegmentKind kind = SegmentKind::line;  // geometry type
+  std::uint8_t g2_pieces = 0;            // G2: fitted pieces of u(s) per half; set by append()
   std::int32_t inverse = -1;             // index of a fitted u(s), -1 for none; set by append()
   Vector p0 = Vector::Zero();            // start point [mm]
   Vector p1 = Vector::Zero();            // blends: the polyline vertex; lines: unused [mm]

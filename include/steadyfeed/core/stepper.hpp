@@ -196,6 +196,9 @@ class BasicStepper {
   // which is close enough that one Newton step usually lands within rounding.
   void locate_exact(Scalar s) noexcept {
     const std::size_t i = path_->find_segment(s, segment_);
+    // Entering a segment: the fitted pieces of a G2 blend after it are asked into the cache (a
+    // hint; a path of many short G2 blends has more pieces than stay there).
+    if (i != segment_) path_->prefetch_g2(i + 1);
     const auto& seg = path_->segment(i);
     const Scalar local = s - seg.start;
     if (seg.inverse >= 0) {
