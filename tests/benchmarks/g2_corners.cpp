@@ -30,14 +30,35 @@ constexpr double top_speed = 10.0, ramp = 500.0;
 struct Peaks {
   double acceleration = 0;  // max |qdd_i| over cruise ticks, second differences [mm/s^2]
   double jerk = 0;          // max |third difference of q_i| / Ts^3 over cruise ticks [mm/s^3]
+  double tool_jerk = 0;     // max |third difference of the position| / Ts^3, the same [mm/s^3]
 };
+
+// Fresnel's S(z) = integral from 0 to z of sin(pi t^2 / 2) dt for 0 <= z <= 1, by its power
+// series (terms fall below 1e-17 by n = 10).
+double fresnel_s(double z) {
+  const double h = M_PI / 2;
+  double sum = 0, term = h * z * z * z;  // (-1)^n h^(2n+1) z^(4n+3) / (2n+1)!
+  for (int n = 0; n < 12; ++n) {
+    sum += term / (4 * n + 3);
+    term *= -h * h * z * z * z * z / ((2 * n + 2) * (2 * n + 3));
+  }
+  return sum;
+}
+
+// The least peak |dkappa/ds| [1/mm^2] of any convex curvature-continuous blend that turns
+// theta [rad] within `tolerance` [mm] of the vertex (docs/math.md, "Jerk"): the symmetric
+// clothoid pair's, pi S(sqrt(theta / pi))^2 / (tolerance^2 cos^2(theta / 2)).
+double least_curvature_rate(double theta, double tolerance) {
+  const double s = fresnel_s(std::sqrt(theta / M_PI)), c = std::cos(theta / 2);
+  return M_PI * s * s / (tolerance * tolerance * c * c);
+}
 
 // Joint peaks of `path` stepped at servo period ts, from differences of inverse(position).
 Peaks step_peaks(const Path& path, const LinearDelta& delta, double speed, double ts) {
   const MotionSettings motion{speed, ramp, ts};
   Stepper stepper(path, motion);
   const TrapezoidProfile<double>& pr = stepper.profile();
-  std::vector<Eigen::Vector3d> q;
+  std::vector<Eigen::Vector3d> q, x;
   std::vector<bool> cruise;
   Setpoint sp;
   for (TickStatus st = TickStatus::working; st == TickStatus::working;) {
@@ -45,6 +66,7 @@ Peaks step_peaks(const Path& path, const LinearDelta& delta, double speed, doubl
     Eigen::Vector3d qi;
     delta.inverse(sp.position, qi);
     q.push_back(qi);
+    x.push_back(sp.position);
     cruise.push_back(sp.t >= pr.cruise_begin() && sp.t <= pr.cruise_end());
   }
   Peaks p;
@@ -54,6 +76,8 @@ Peaks step_peaks(const Path& path, const LinearDelta& delta, double speed, doubl
     const Eigen::Vector3d j = (q[k] - 3 * q[k - 1] + 3 * q[k - 2] - q[k - 3]) / (ts * ts * ts);
     p.acceleration = std::max(p.acceleration, a.cwiseAbs().maxCoeff());
     p.jerk = std::max(p.jerk, j.cwiseAbs().maxCoeff());
+    const Eigen::Vector3d jx = (x[k] - 3 * x[k - 1] + 3 * x[k - 2] - x[k - 3]) / (ts * ts * ts);
+    p.tool_jerk = std::max(p.tool_jerk, jx.norm());
   }
   return p;
 }
@@ -85,6 +109,11 @@ int main(int argc, char** argv) {
   // ratio grows as delta / (v Ts) (docs/math.md).
   constexpr double resolved_ticks = 50;
   std::vector<double> gain_resolved, period_resolved;
+  // Split by the bound of docs/math.md: the parabola's tool jerk at 1 ms over the least jerk
+  // v^3 min max|dkappa/ds| of any G2 blend within the same tolerance is the largest ratio any
+  // G2 blend could reach; where it is below 10 the target cannot be met by any shape.
+  std::vector<double> gain_possible, gain_impossible, tool_gain_possible, over_bound;
+  std::vector<double> best_ratio;
   for (int c = 0; c < corners; ++c) {
     const double theta = turn(rng) * M_PI / 180, heading = 2 * M_PI * unit(rng);
     const Eigen::Vector3d vertex(40 * unit(rng) - 20, 40 * unit(rng) - 20, 20 * unit(rng));
@@ -109,6 +138,15 @@ int main(int argc, char** argv) {
       p[g2][1] = step_peaks(paths[g2], delta, v, 2.5e-4);
     }
     jerk_gain.push_back(p[0][0].jerk / p[1][0].jerk);
+    const double least_jerk = v * v * v * least_curvature_rate(theta, eps);
+    best_ratio.push_back(p[0][0].tool_jerk / least_jerk);
+    over_bound.push_back(p[1][0].tool_jerk / least_jerk);
+    if (best_ratio.back() >= 10) {
+      gain_possible.push_back(jerk_gain.back());
+      tool_gain_possible.push_back(p[0][0].tool_jerk / p[1][0].tool_jerk);
+    } else {
+      gain_impossible.push_back(jerk_gain.back());
+    }
     if (paths[0].corners().at(0).delta >= resolved_ticks * v * 1e-3) {
       gain_resolved.push_back(jerk_gain.back());
       period_resolved.push_back(p[1][1].jerk / p[1][0].jerk);
@@ -130,8 +168,24 @@ int main(int argc, char** argv) {
   print_quantiles("max constant speed G2 / parabola", speed_ratio, 0.8, inf);
   std::printf("%zu corners whose parabola delta spans >= %g ticks at 1 ms:\n", gain_resolved.size(),
               resolved_ticks);
-  if (gain_resolved.empty()) return 0;
-  print_quantiles("jerk parabola / G2 at 1 ms", gain_resolved, 10, inf);
-  print_quantiles("G2 jerk 0.25 ms / 1 ms", period_resolved, 0.9, 1.1);
+  if (!gain_resolved.empty()) {
+    print_quantiles("jerk parabola / G2 at 1 ms", gain_resolved, 10, inf);
+    print_quantiles("G2 jerk 0.25 ms / 1 ms", period_resolved, 0.9, 1.1);
+  }
+  // The bound (docs/math.md, "Jerk"): tool jerk at 1 ms from third differences of positions.
+  std::printf(
+      "Against the least jerk of any G2 blend at the same tolerance, v^3 K*(theta, eps):\n");
+  print_quantiles("G2 (0.6 quartic) tool jerk / bound", over_bound, 1, inf);
+  print_quantiles("parabola tool jerk / bound", best_ratio, 10, inf);
+  std::printf("%zu corners where a 10x lower jerk is possible (parabola / bound >= 10):\n",
+              gain_possible.size());
+  if (!gain_possible.empty()) {
+    print_quantiles("jerk parabola / G2 at 1 ms", gain_possible, 10, inf);
+    print_quantiles("tool jerk parabola / G2 at 1 ms", tool_gain_possible, 10, inf);
+  }
+  std::printf("%zu corners where no G2 blend can be 10x lower (parabola / bound < 10):\n",
+              gain_impossible.size());
+  if (!gain_impossible.empty())
+    print_quantiles("jerk parabola / G2 at 1 ms", gain_impossible, 10, inf);
   return 0;
 }
