@@ -186,7 +186,10 @@ TEST(SpeedPlan, RightAngleCornerDipsToItsClosedFormSpeed) {
   std::vector<double> begin;
   stretches_of(path, F, a, st, begin);
   const RunSpeedPlan plan = plan_run_speed(path, Cartesian{}, limits, st, begin, 1e-3);
-  const double vc = std::sqrt(2 * d * A * (1 - speed_plan_margin));
+  // The cap leaves cap_acceleration_room of the ramps' acceleration free:
+  // |v^2 k + r t| = sqrt(v^4 / (4 d^2) + r^2) = A (1 - 1e-4).
+  const double As = A * (1 - speed_plan_margin), r = cap_acceleration_room * a;
+  const double vc = std::sqrt(2 * d * std::sqrt(As * As - r * r));
   const double delta = 2 * std::sqrt(2.0) * d;
   EXPECT_NEAR(plan.stretches[1].cap, vc, 1e-9 * vc);
   EXPECT_TRUE(plan.bindings[1].bound);
@@ -330,6 +333,47 @@ void random_runs(const K& kin, bool delta, unsigned seed, double jerk = 0) {
       started = true;
     }
   }
+}
+
+// A vase-mode spiral (radius 30 mm, 200 vertices a turn) at 280 mm/s on a Cartesian machine of
+// 2000 mm/s^2: every blend is held at about sqrt(2000 * 30) by the tool acceleration, so no
+// blend has tangential acceleration to spare. Planned before with a cap per blend (they differ
+// in the fifth digit) and no room left: each round's repair moved a 2 % dip one blend further,
+// and after 200 rounds the run was refused. Now the blends share one cap with room for the
+// ramps: a few rounds, the limits hold by finite differences, and the blends between the ramps
+// run at one speed.
+TEST(SpeedPlan, SpiralOfBlendsAtTheirLimitPlansInFewRounds) {
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 2000; ++i) {
+    const double t = 2 * M_PI * i / 200;
+    pts.emplace_back(30 * std::cos(t), 30 * std::sin(t), 0.2 + 0.02 * i / 200);
+  }
+  const Path path = path_of(pts, 0.05);
+  MachineLimits lim;
+  lim.max_acceleration = 2000;
+  lim.max_speed = 300;
+  std::vector<SpeedStretch> st;
+  std::vector<double> begin;
+  stretches_of(path, 280, 1000, st, begin);
+  const RunSpeedPlan plan = plan_run_speed(path, Cartesian{}, lim, st, begin, 1e-3);
+  EXPECT_LE(plan.rounds, 5);
+  double speed_ratio = 0;
+  EXPECT_LE(measured_ratio(path, Cartesian{}, plan.profile, lim, 1e-3, speed_ratio), 1 + 1e-6);
+  // Beyond the ramps (100 mm: v^2 / 2a is 30 mm), every blend tick at the lowest blend cap.
+  double lowest = 280;
+  for (std::size_t j = 0; j < plan.stretches.size(); ++j)
+    if (path.segment(j).kind != SegmentKind::line) lowest = std::min(lowest, plan.stretches[j].cap);
+  EXPECT_LT(lowest, std::sqrt(2000.0 * 30));
+  Stepper stepper(path, plan.profile.view(), StepperMode::exact);
+  Setpoint sp;
+  std::size_t cruise = 0;
+  while (stepper.step(sp) == TickStatus::working) {
+    if (sp.s < 100 || sp.s > path.length() - 100) continue;
+    if (path.segment(sp.segment).kind == SegmentKind::line) continue;
+    ++cruise;
+    ASSERT_NEAR(sp.speed, lowest, 1e-9 * lowest) << "at s = " << sp.s;
+  }
+  EXPECT_GT(cruise, 5000u);
 }
 
 TEST(SpeedPlan, RandomRunsKeepCartesianLimitsByFiniteDifferences) {

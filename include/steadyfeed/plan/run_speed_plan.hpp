@@ -13,10 +13,10 @@
 #include <limits>
 #include <vector>
 
+#include "steadyfeed/plan/feed_planner.hpp"
 #include "steadyfeed/plan/machine_limits.hpp"
 #include "steadyfeed/plan/path_samples.hpp"
 #include "steadyfeed/plan/ramp_bounds.hpp"
-#include "steadyfeed/plan/feed_planner.hpp"
 
 namespace steadyfeed {
 
@@ -44,6 +44,12 @@ struct RunSpeedPlan {
 constexpr double speed_plan_margin = 1e-4;
 // Most rounds of planning and checking before giving up with Error(infeasible) [-].
 constexpr int max_speed_plan_rounds = 200;
+// Neighbouring stretches held below their feeds by the limits at caps this close (relative to
+// the first of them) share the lowest cap [-]: see level_bound_caps().
+constexpr double cap_level_tolerance = 1e-3;
+// Share of a stretch's acceleration that its cap leaves free at every sample, so that a speed
+// change can still enter or leave a stretch held at a limit [-]: see cruise_bound_with_room().
+constexpr double cap_acceleration_room = 0.05;
 
 namespace detail {
 
@@ -105,10 +111,40 @@ inline SegmentSpan span_of(const Path& path, const PathSample& p, double tol) {
   return {seg.start, seg.start + seg.length, tol};
 }
 
-// Lowers each stretch's cap to the constant speed its samples allow (a = 0, no ramps).
+// The highest constant speed [mm/s] at sample p at which a tangential acceleration of +-room
+// [mm/s^2] still keeps every limit; writes the binding limit and joint. A stretch capped at the
+// bound for room = 0 has no acceleration left (sqrt(A^2 - v^4 kappa^2) is 0 at that speed), so a
+// ramp could not reach its cap without breaking a limit: the repair then lowered the cap by 2 %,
+// which made a new dip to ramp out of, one stretch further on every round.
+template <typename K>
+double cruise_bound_with_room(const PathSample& p, const MachineLimits& lim, double room,
+                              LimitKind& kind, int& joint) {
+  double best = lim.max_speed;
+  kind = LimitKind::tool_speed;
+  joint = -1;
+  const auto consider = [&](double v, LimitKind k, int j) {
+    if (v < best) {
+      best = v;
+      kind = k;
+      joint = j;
+    }
+  };
+  for (int i = 0; i < K::joint_count; ++i) {
+    const double jt = std::fabs(p.jt(i)), g = std::fabs(p.g(i));
+    consider(ratio_or_inf(lim.max_joint_velocity, jt), LimitKind::joint_velocity, i);
+    const double left = std::max(lim.max_joint_acceleration - room * jt, 0.0);
+    consider(std::sqrt(ratio_or_inf(left, g)), LimitKind::joint_acceleration, i);
+  }
+  const double A = lim.max_acceleration, left = std::sqrt(std::max((A - room) * (A + room), 0.0));
+  consider(std::sqrt(ratio_or_inf(left, p.curvature.norm())), LimitKind::tool_acceleration, -1);
+  return best;
+}
+
+// Lowers each stretch's cap to the constant speed its samples allow with
+// cap_acceleration_room of its acceleration left (no ramps).
 template <typename K>
 void cap_by_limits(const Path& path, const std::vector<PathSample>& samples,
-                   const MachineLimits& lim, double ts, RunSpeedPlan& plan) {
+                   const MachineLimits& lim, RunSpeedPlan& plan) {
   MachineLimits scaled = lim;
   scaled.max_joint_velocity *= 1 - speed_plan_margin;
   scaled.max_joint_acceleration *= 1 - speed_plan_margin;
@@ -121,7 +157,8 @@ void cap_by_limits(const Path& path, const std::vector<PathSample>& samples,
     j = stretch_at(plan.begin, span.inside(p.where.s), j);
     LimitKind kind;
     int joint;
-    const double v = sample_bound<K>(p, scaled, 0.0, ts, path.length(), kind, joint);
+    const double room = cap_acceleration_room * plan.stretches[j].acceleration;
+    const double v = cruise_bound_with_room<K>(p, scaled, room, kind, joint);
     // A sample where a line is split between two stretches bounds both.
     const bool split = j > 0 && std::fabs(plan.begin[j] - p.where.s) <= tol &&
                        p.where.s > span.lo + tol && p.where.s < span.hi - tol;
@@ -133,6 +170,35 @@ void cap_by_limits(const Path& path, const std::vector<PathSample>& samples,
   }
 }
 
+// Gives every chain of neighbouring stretches that the limits hold below their feeds, at caps
+// within cap_level_tolerance of the chain's first, the lowest cap of the chain (each loses at
+// most twice that share of its speed). Why: such a stretch cruises at its limit, with no
+// tangential acceleration left, so a change between two nearly equal caps (a helix's blends
+// differ in the fifth digit) breaks a limit; each repair round then moved the change one
+// stretch on, and a run of thousands of such blends ran out of rounds.
+inline void level_bound_caps(RunSpeedPlan& plan) {
+  const std::size_t n = plan.stretches.size();
+  const auto joins = [&](std::size_t j, double first) {
+    return !plan.bindings[j].bound ||
+           std::fabs(plan.stretches[j].cap - first) <= cap_level_tolerance * first;
+  };
+  for (std::size_t i = 0, j = 0; i < n; i = j) {
+    j = i + 1;
+    if (!plan.bindings[i].bound) continue;
+    const double first = plan.stretches[i].cap;
+    double lowest = first;
+    std::size_t end = j;  // one past the chain's last bound stretch
+    for (; j < n && joins(j, first); ++j) {
+      if (!plan.bindings[j].bound) continue;
+      lowest = std::min(lowest, plan.stretches[j].cap);
+      end = j + 1;
+    }
+    for (std::size_t k = i; k < end; ++k)
+      if (plan.bindings[k].bound) plan.stretches[k].cap = lowest;
+    j = end;
+  }
+}
+
 // Lowers the acceleration of stretch j, whose transition broke a limit at sample p at speed v,
 // to what the limit allows there (`allowed`); when that is next to nothing, the transition
 // should not pass there at that speed: the cap comes down instead.
@@ -140,7 +206,7 @@ template <typename K>
 void repair_stretch(RunSpeedPlan& plan, std::size_t j, const PathSample& p, double v,
                     double allowed, const MachineLimits& lim) {
   SpeedStretch& s = plan.stretches[j];
-  if (allowed > 0.05 * s.acceleration) {
+  if (allowed > 0.5 * cap_acceleration_room * s.acceleration) {
     s.acceleration = std::min(s.acceleration, allowed) * 0.98;
     return;
   }
@@ -151,6 +217,28 @@ void repair_stretch(RunSpeedPlan& plan, std::size_t j, const PathSample& p, doub
   int joint;
   sample_bound<K>(p, lim, 0.0, 1.0, plan.profile.length, kind, joint);
   plan.bindings[j] = {true, plan.bindings[j].speed, kind, joint, p.where.s, p.where.position};
+}
+
+// After repair_stretch() lowered the acceleration of stretch j, bound at its cap, for a ramp
+// that enters it at speed v (leaves it, for a ramp down): the rest of that ramp, up to the cap
+// at the new acceleration, lies on the next stretches of the same cap (the previous ones for a
+// ramp down), faster still and with no more room, so they get that acceleration now. Without
+// this each round moved the ramp's end one stretch on: a vase-mode spiral of blends at their
+// limit took one round per blend.
+inline void extend_repair(RunSpeedPlan& plan, std::size_t j, double v, bool rising) {
+  const SpeedStretch& at = plan.stretches[j];
+  if (!plan.bindings[j].bound || !(at.cap > v)) return;
+  double left = (at.cap * at.cap - v * v) / (2 * at.acceleration) - at.length;
+  const std::size_t n = plan.stretches.size();
+  for (std::size_t k = rising ? j + 1 : j - 1; k < n && left > 0; k = rising ? k + 1 : k - 1) {
+    SpeedStretch& next = plan.stretches[k];
+    if (next.cap != at.cap) {
+      if (plan.bindings[k].bound) break;
+      continue;  // a line between two blends of the chain: no curvature to leave room for
+    }
+    next.acceleration = std::min(next.acceleration, at.acceleration);
+    left -= next.length;
+  }
 }
 
 // Speed at arc length s on piece q of constant acceleration [mm/s].
@@ -248,6 +336,7 @@ struct StretchViolation {
   bool found = false;
   PathSample sample;
   double v = 0, allowed = 0;
+  bool rising = false;  // the piece there speeds up (else it slows down or cruises) [-]
 };
 
 // Checks one sample against the pieces that the ticks on its segment can see at its arc length
@@ -274,7 +363,7 @@ void charge_sample(const Path& path, const PathSample& p, const MachineLimits& l
     if (!breaks_limits<K>(p, lim, v, q.a, 1 - speed_plan_margin / 2, allowed)) continue;
     const SegmentSpan common{std::max(lo, span.lo), std::min(hi, span.hi), tol};
     const std::size_t j = stretch_at(plan.begin, common.inside(s), 0);
-    if (!worst[j].found || allowed < worst[j].allowed) worst[j] = {true, p, v, allowed};
+    if (!worst[j].found || allowed < worst[j].allowed) worst[j] = {true, p, v, allowed, q.a > 0};
   }
 }
 
@@ -326,7 +415,11 @@ std::size_t repair_transitions(const Path& path, const K& kin, const std::vector
   for (std::size_t j = 0; j < worst.size(); ++j) {
     if (!worst[j].found) continue;
     ++count;
+    const double cap = plan.stretches[j].cap;
+    const double end = plan.begin[j] + (worst[j].rising ? 0.0 : plan.stretches[j].length);
+    const double v = state_on(plan.profile, piece_at(plan.profile, end), end).v;
     repair_stretch<K>(plan, j, worst[j].sample, worst[j].v, worst[j].allowed, lim);
+    if (plan.stretches[j].cap == cap) extend_repair(plan, j, v, worst[j].rising);
   }
   return count;
 }
@@ -355,7 +448,8 @@ RunSpeedPlan plan_run_speed(const Path& path, const K& kin, const MachineLimits&
   plan.begin = std::move(begin);
   plan.bindings.assign(plan.stretches.size(), StretchBinding{});
   const std::vector<PathSample> samples = path_samples(path, kin, scan);
-  detail::cap_by_limits<K>(path, samples, limits, servo_period, plan);
+  detail::cap_by_limits<K>(path, samples, limits, plan);
+  detail::level_bound_caps(plan);
   for (plan.rounds = 1; plan.rounds <= max_speed_plan_rounds; ++plan.rounds) {
     plan.profile = plan_profile(plan.stretches, servo_period);
     if (detail::repair_transitions<K>(path, kin, samples, limits, plan) == 0) return plan;
