@@ -46,8 +46,12 @@ class BasicPath {
   using Vector = Eigen::Matrix<Scalar, 3, 1>;
   // Capacity of a rational blend's arc-length table (panels).
   static constexpr int table_panels = 64;
-  // Most Newton steps parameter_at() takes; each stays inside a bracket of the root [-].
-  static constexpr int max_newton_steps = 12;
+  // Most Newton steps parameter_at() takes; each stays inside a bracket of the root [-]. From a
+  // good guess it takes one or two; 12 were too few after a poor one: a 10 ms tick that crossed
+  // half of a sharp 0.054 mm blend (testgeometry.gcode) bisected its way to 3e-9 mm of the root
+  // and stopped there, a ripple of 1.9e-7. 40 reach rounding there; a tick's worst case is 40
+  // arc-length evaluations, about 1.5 us.
+  static constexpr int max_newton_steps = 40;
   // Segments a cursor scans linearly before it switches to binary search.
   static constexpr std::size_t linear_scan = 8;
   // Fitted pieces of u(s) over the first half of a G2 blend, of equal length, the second half
