@@ -7,17 +7,42 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <utility>
 
 namespace steadyfeed::test {
 
-// A folder under the system's temporary directory for this process, made on first use.
+// A folder that is removed with everything in it when the test process exits. The corpus runs
+// write gigabytes of setpoints; left behind, a few hundred runs of the suite fill the disk.
+// STEADYFEED_KEEP_SCRATCH=1 keeps it, to look at what a failing test wrote.
+class ScratchFolder {
+ public:
+  explicit ScratchFolder(std::filesystem::path dir) : dir_(std::move(dir)) {
+    std::filesystem::create_directories(dir_);
+  }
+  ~ScratchFolder() {
+    if (std::getenv("STEADYFEED_KEEP_SCRATCH") != nullptr) return;
+    std::error_code ignored;
+    std::filesystem::remove_all(dir_, ignored);
+  }
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  const std::filesystem::path& path() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+// A folder under the system's temporary directory for this process and `name`, made on first
+// use and removed at exit.
 inline std::filesystem::path scratch_dir(const std::string& name) {
+  static std::map<std::string, ScratchFolder> folders;
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
+  return folders.try_emplace(name, dir).first->second.path();
 }
 
 // The whole file as bytes ("" when it cannot be read).
