@@ -59,20 +59,31 @@ inline double combined_bound(const LimitBound& b, const RampReach* reach) {
   return v;
 }
 
+// The lowest of the speed bounds [mm/s] offered to it, with the limit and joint that set it.
+struct LowestBound {
+  double speed;                            // [mm/s]
+  LimitKind kind = LimitKind::tool_speed;  // the limit that binds
+  int joint = -1;                          // its joint, -1 for a tool limit [-]
+  void consider(double v, LimitKind k, int j) {
+    if (v < speed) {
+      speed = v;
+      kind = k;
+      joint = j;
+    }
+  }
+  // Writes the binding limit and joint; returns the bound [mm/s].
+  double result(LimitKind& k, int& j) const {
+    k = kind;
+    j = joint;
+    return speed;
+  }
+};
+
 // The smallest bound over all limits at one sample; writes the binding limit and joint.
 template <typename K>
 double sample_bound(const PathSample& p, const MachineLimits& lim, double a, double ts,
                     double length, LimitKind& kind, int& joint) {
-  double best = lim.max_speed;
-  kind = LimitKind::tool_speed;
-  joint = -1;
-  const auto consider = [&](double v, LimitKind k, int j) {
-    if (v < best) {
-      best = v;
-      kind = k;
-      joint = j;
-    }
-  };
+  LowestBound low{lim.max_speed};
   RampReach ramps;
   const RampReach* reach = nullptr;
   if (a > 0) {
@@ -82,7 +93,7 @@ double sample_bound(const PathSample& p, const MachineLimits& lim, double a, dou
   for (int i = 0; i < K::joint_count; ++i) {
     const double jt = std::fabs(p.jt(i)), g = std::fabs(p.g(i));
     // |w J t| <= v |J t| on ramps too: the cruise bound covers them.
-    consider(ratio_or_inf(lim.max_joint_velocity, jt), LimitKind::joint_velocity, i);
+    low.consider(ratio_or_inf(lim.max_joint_velocity, jt), LimitKind::joint_velocity, i);
     LimitBound b;
     b.cruise = std::sqrt(ratio_or_inf(lim.max_joint_acceleration, g));
     b.ramp_ok_at_zero = a * jt <= lim.max_joint_acceleration;
@@ -90,7 +101,7 @@ double sample_bound(const PathSample& p, const MachineLimits& lim, double a, dou
     b.ramp = a > 0 && b.ramp_ok_at_zero
                  ? std::sqrt(ratio_or_inf(lim.max_joint_acceleration - a * jt, g))
                  : 0.0;
-    consider(combined_bound(b, reach), LimitKind::joint_acceleration, i);
+    low.consider(combined_bound(b, reach), LimitKind::joint_acceleration, i);
   }
   const double kappa = p.curvature.norm();
   LimitBound b;
@@ -101,8 +112,8 @@ double sample_bound(const PathSample& p, const MachineLimits& lim, double a, dou
                ? std::sqrt(ratio_or_inf(
                      std::sqrt((lim.max_acceleration - a) * (lim.max_acceleration + a)), kappa))
                : 0.0;
-  consider(combined_bound(b, reach), LimitKind::tool_acceleration, -1);
-  return best;
+  low.consider(combined_bound(b, reach), LimitKind::tool_acceleration, -1);
+  return low.result(kind, joint);
 }
 
 inline void check_acceleration(double acceleration) {

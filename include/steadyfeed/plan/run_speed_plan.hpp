@@ -119,25 +119,16 @@ inline SegmentSpan span_of(const Path& path, const PathSample& p, double tol) {
 template <typename K>
 double cruise_bound_with_room(const PathSample& p, const MachineLimits& lim, double room,
                               LimitKind& kind, int& joint) {
-  double best = lim.max_speed;
-  kind = LimitKind::tool_speed;
-  joint = -1;
-  const auto consider = [&](double v, LimitKind k, int j) {
-    if (v < best) {
-      best = v;
-      kind = k;
-      joint = j;
-    }
-  };
+  LowestBound low{lim.max_speed};
   for (int i = 0; i < K::joint_count; ++i) {
     const double jt = std::fabs(p.jt(i)), g = std::fabs(p.g(i));
-    consider(ratio_or_inf(lim.max_joint_velocity, jt), LimitKind::joint_velocity, i);
+    low.consider(ratio_or_inf(lim.max_joint_velocity, jt), LimitKind::joint_velocity, i);
     const double left = std::max(lim.max_joint_acceleration - room * jt, 0.0);
-    consider(std::sqrt(ratio_or_inf(left, g)), LimitKind::joint_acceleration, i);
+    low.consider(std::sqrt(ratio_or_inf(left, g)), LimitKind::joint_acceleration, i);
   }
   const double A = lim.max_acceleration, left = std::sqrt(std::max((A - room) * (A + room), 0.0));
-  consider(std::sqrt(ratio_or_inf(left, p.curvature.norm())), LimitKind::tool_acceleration, -1);
-  return best;
+  low.consider(std::sqrt(ratio_or_inf(left, p.curvature.norm())), LimitKind::tool_acceleration, -1);
+  return low.result(kind, joint);
 }
 
 // Lowers each stretch's cap to the constant speed its samples allow with
