@@ -1,5 +1,6 @@
 #include "plot_layers.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace steadyfeed::cli {
@@ -23,15 +24,16 @@ void LayerGallery::close_current(bool last) {
   if (!current_) return;
   current_->trace.finish();
   const long i = current_->index;
-  // Layers reach here in order, so the kept ones are the multiples of the stride up to i: one
-  // more than the budget doubles the stride, which keeps every other one.
-  if (i % stride_ == 0 && kept_.size() >= budget_) {
+  const auto strided = [&](const GalleryLayer& l) { return l.index % stride_ == 0; };
+  // Layers reach here in order, so the strided ones kept are the multiples of the stride up to
+  // i: one more than the budget doubles the stride, which keeps every other one.
+  if (strided(*current_) &&
+      static_cast<std::size_t>(std::count_if(kept_.begin(), kept_.end(), strided)) >= budget_) {
     stride_ *= 2;
-    kept_.erase(std::remove_if(kept_.begin(), kept_.end(),
-                               [&](const GalleryLayer& l) { return l.index % stride_ != 0; }),
-                kept_.end());
+    const auto dropped = [&](const GalleryLayer& l) { return !strided(l) && l.index != 1; };
+    kept_.erase(std::remove_if(kept_.begin(), kept_.end(), dropped), kept_.end());
   }
-  if (i % stride_ == 0 || last) kept_.push_back(std::move(*current_));
+  if (strided(*current_) || i == 1 || last) kept_.push_back(std::move(*current_));
   current_.reset();
 }
 

@@ -1,8 +1,11 @@
 #pragma once
 // The layers of a --plot-view layers grid, collected while the ticks stream in: every layer
 // whose index is a multiple of a stride, the stride doubling whenever more than `budget` layers
-// would be kept, and the last layer; so an evenly spaced selection of at most budget + 1 layers,
-// each a Trace of bounded size, whatever the number of layers.
+// would be kept, layer 1 and the last layer; so an evenly spaced selection of at most
+// budget + 2 layers, each a Trace of bounded size, whatever the number of layers. Layer 1 is
+// always among them because a first layer is often only a purge line (benchy's, at z = 0.2 mm
+// where the object starts at 0.3): layer 1 is then the object's first layer, which the owner
+// looks at first.
 
 #include <algorithm>
 #include <cstddef>
@@ -28,7 +31,7 @@ struct GalleryLayer {
 
 class LayerGallery {
  public:
-  // At most `budget` strided layers plus the last [count]; `points` per layer [count];
+  // At most `budget` strided layers plus layer 1 and the last [count]; `points` per layer [count];
   // `tolerance` the traces start with [mm].
   LayerGallery(std::size_t budget, std::size_t points, double tolerance);
 

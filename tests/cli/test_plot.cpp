@@ -411,7 +411,8 @@ double distance_to(const std::vector<Extrusion>& moves, const Eigen::Vector2d& q
 }
 
 // The layers view: the panels are the layers the README names (the multiples of the smallest
-// power of two that leaves at most 17 of them, and the last), counted by the naive reader; each
+// power of two that leaves at most 17 of them, layer 1 and the last), counted by the naive
+// reader; each
 // is labelled with its index and z, holds ticks of that z only, and draws its extrusion on that
 // layer's G-code moves.
 TEST(PlotLayers, OnePanelPerShownLayerWithOnlyItsZ) {
@@ -423,6 +424,7 @@ TEST(PlotLayers, OnePanelPerShownLayerWithOnlyItsZ) {
   while ((n - 1) / stride + 1 > 17) stride *= 2;
   std::vector<long> expected;
   for (long i = 0; i < n; i += stride) expected.push_back(i);
+  if (stride > 1) expected.insert(expected.begin() + 1, 1);
   if (expected.back() != n - 1) expected.push_back(n - 1);
 
   const fs::path dir = scratch();
