@@ -57,10 +57,10 @@ void draw_heading(std::string& svg, const PlotCollector& c, double x, double y, 
                   double span) {
   const LayerGallery& g = c.gallery();
   const std::size_t shown = g.layers().size();
-  const std::string which = g.stride() == 1
-                                ? fmt::format("{} layers", shown)
-                                : fmt::format("{} of {} layers: the multiples of {} and the last",
-                                              shown, c.layers(), g.stride());
+  const std::string which =
+      g.stride() == 1 ? fmt::format("{} layers", shown)
+                      : fmt::format("{} of {} layers: the multiples of {}, layer 1 and the last",
+                                    shown, c.layers(), g.stride());
   fmt::format_to(std::back_inserter(svg),
                  "<text x='{}' y='{}' font-size='15' font-weight='bold'>{}</text>\n", x, y - 26,
                  svg::escape("XY per layer, coloured by planned speed; " + which));
