@@ -34,57 +34,94 @@ TEST(PathSamples, SamplesAreOrderedAndDenseEnough) {
 // The scanned peaks of every refined quantity (curvature, |J_i t|, |G_i|) on blends from gentle
 // to nearly reversing agree with an independent search: 20 000 uniform samples of the blend, then
 // a ternary search of 200 steps around the best, with the tangent and curvature computed here.
+// The turning angles span the grid sizes of blend_intervals() (16 up to 64 intervals), at the
+// centre and near the edge of a delta's workspace, where the joint terms change fastest.
 template <typename K>
 void expect_refined_peaks_match_a_dense_search(const K& kin) {
-  for (const double degrees : {20.0, 90.0, 150.0, 170.0, 174.5}) {
-    const double a = degrees * M_PI / 180;
-    const std::vector<Eigen::Vector3d> pts = {
-        {-30, 10, 5}, {0, 10, 5}, {30 * std::cos(a), 10 + 30 * std::sin(a), 5}};
-    const Path path = fx::parabola_path(pts, 4.0);
-    const std::vector<PathSample> samples = path_samples(path, kin);
-    for (std::size_t i = 0; i < path.size(); ++i) {
-      const Segment<double>& seg = path.segment(i);
-      if (seg.kind == SegmentKind::line) continue;
-      const auto quantity = [&](double u, int q) {
-        const auto jet = seg.jet(u);
-        const double speed = jet.first.norm();
-        const Eigen::Vector3d t = jet.first / speed;
-        const Eigen::Vector3d k = (jet.second - jet.second.dot(t) * t) / (speed * speed);
-        Eigen::Vector3d jt, g;
-        EXPECT_EQ(kin.tangent_terms(jet.point, t, k, jt, g), KinematicsStatus::ok);
-        return q == 0 ? k.norm() : q <= 3 ? std::fabs(jt(q - 1)) : std::fabs(g(q - 4));
-      };
-      for (int q = 0; q < 7; ++q) {
-        constexpr int n = 20000;
-        int best = 0;
-        for (int j = 1; j <= n; ++j) {
-          if (quantity(static_cast<double>(j) / n, q) > quantity(static_cast<double>(best) / n, q))
-            best = j;
+  for (const Eigen::Vector3d& c : {Eigen::Vector3d(0, 10, 5), Eigen::Vector3d(70, -55, 5)})
+    for (const double degrees : {5.0, 20.0, 90.0, 120.0, 150.0, 160.0, 166.0, 170.0, 174.5}) {
+      const double a = degrees * M_PI / 180;
+      const std::vector<Eigen::Vector3d> pts = {
+          c + Eigen::Vector3d(-30, 0, 0), c,
+          c + Eigen::Vector3d(30 * std::cos(a), 30 * std::sin(a), 0)};
+      const Path path = fx::parabola_path(pts, 4.0);
+      const std::vector<PathSample> samples = path_samples(path, kin);
+      for (std::size_t i = 0; i < path.size(); ++i) {
+        const Segment<double>& seg = path.segment(i);
+        if (seg.kind == SegmentKind::line) continue;
+        const auto quantity = [&](double u, int q) {
+          const auto jet = seg.jet(u);
+          const double speed = jet.first.norm();
+          const Eigen::Vector3d t = jet.first / speed;
+          const Eigen::Vector3d k = (jet.second - jet.second.dot(t) * t) / (speed * speed);
+          Eigen::Vector3d jt, g;
+          EXPECT_EQ(kin.tangent_terms(jet.point, t, k, jt, g), KinematicsStatus::ok);
+          return q == 0 ? k.norm() : q <= 3 ? std::fabs(jt(q - 1)) : std::fabs(g(q - 4));
+        };
+        for (int q = 0; q < 7; ++q) {
+          constexpr int n = 20000;
+          int best = 0;
+          for (int j = 1; j <= n; ++j) {
+            if (quantity(static_cast<double>(j) / n, q) >
+                quantity(static_cast<double>(best) / n, q))
+              best = j;
+          }
+          double lo = std::max(0, best - 1) / static_cast<double>(n);
+          double hi = std::min(n, best + 1) / static_cast<double>(n);
+          for (int step = 0; step < 200; ++step) {
+            const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+            (quantity(m1, q) < quantity(m2, q) ? lo : hi) =
+                quantity(m1, q) < quantity(m2, q) ? m1 : m2;
+          }
+          const double reference = std::max({quantity(lo, q), quantity(0.0, q), quantity(1.0, q)});
+          double scanned = 0;
+          for (const PathSample& p : samples) {
+            if (p.where.segment != i) continue;
+            scanned = std::max(scanned, q == 0   ? p.curvature.norm()
+                                        : q <= 3 ? std::fabs(p.jt(q - 1))
+                                                 : std::fabs(p.g(q - 4)));
+          }
+          EXPECT_NEAR(scanned, reference, 1e-10 * reference)
+              << degrees << " degrees at " << c.transpose() << ", quantity " << q;
         }
-        double lo = std::max(0, best - 1) / static_cast<double>(n);
-        double hi = std::min(n, best + 1) / static_cast<double>(n);
-        for (int step = 0; step < 200; ++step) {
-          const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
-          (quantity(m1, q) < quantity(m2, q) ? lo : hi) =
-              quantity(m1, q) < quantity(m2, q) ? m1 : m2;
-        }
-        const double reference = std::max({quantity(lo, q), quantity(0.0, q), quantity(1.0, q)});
-        double scanned = 0;
-        for (const PathSample& p : samples) {
-          if (p.where.segment != i) continue;
-          scanned = std::max(scanned, q == 0   ? p.curvature.norm()
-                                      : q <= 3 ? std::fabs(p.jt(q - 1))
-                                               : std::fabs(p.g(q - 4)));
-        }
-        EXPECT_NEAR(scanned, reference, 1e-10 * reference) << degrees << " degrees, quantity " << q;
       }
     }
-  }
 }
 
 TEST(PathSamples, RefinedPeaksMatchADenseSearch) {
   expect_refined_peaks_match_a_dense_search(LinearDelta{});
   expect_refined_peaks_match_a_dense_search(Cartesian{});
+}
+
+// A symmetric parabola turning by theta has |b'|^2 / 4 = L^2 (cos^2(theta / 2) + 4 (u - 1/2)^2
+// sin^2(theta / 2)) for edges of length L, so its curvature peak's half width in u is
+// w = cot(theta / 2) / 2: the grid is the smallest even count of steps of at most w / 4, within
+// 16 and ScanSettings::blend_samples.
+TEST(PathSamples, GridIntervalsFollowTheWidthOfTheCurvaturePeak) {
+  const ScanSettings scan;
+  for (const double degrees : {1.8, 45.0, 120.0, 150.0, 160.0, 165.0, 170.0, 175.0}) {
+    const double theta = degrees * M_PI / 180;
+    const Path path = fx::parabola_path(
+        {{-30, 10, 5}, {0, 10, 5}, {30 * std::cos(theta), 10 + 30 * std::sin(theta), 5}}, 2.0);
+    const double w = 0.5 / std::tan(theta / 2);
+    int expected = static_cast<int>(std::ceil(4 / w));
+    expected = std::clamp(expected + expected % 2, 16, scan.blend_samples);
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      if (path.segment(i).kind != SegmentKind::parabola) continue;
+      EXPECT_EQ(detail::blend_intervals(path.segment(i), scan), expected) << degrees;
+      std::size_t count = 0;
+      for (const PathSample& p : path_samples(path, LinearDelta{}, scan))
+        count += p.where.segment == i;
+      EXPECT_GE(count, static_cast<std::size_t>(expected) + 1) << degrees;
+      EXPECT_LE(count, static_cast<std::size_t>(expected) + 1 + 7) << degrees;
+    }
+  }
+  // Other shapes keep the full grid.
+  ScanSettings odd;
+  odd.blend_samples = 33;
+  Segment<double> rational;
+  rational.kind = SegmentKind::rational;
+  EXPECT_EQ(detail::blend_intervals(rational, odd), 34);
 }
 
 TEST(PathSamples, OutsideTheWorkspaceAndBadSettingsThrow) {

@@ -7,7 +7,8 @@
 //  - lines at both ends and at interior points at most ScanSettings::line_spacing apart. On a line
 //    t is constant and k = 0; J_i t and G_i change only with the position, on the scale of the
 //    machine (arm length, tower radius: about 100 mm on a delta), so 0.5 mm spacing resolves them;
-//  - blends at blend_samples + 1 points uniform in u (an even count, so u = 1/2 is one of them),
+//  - blends at n + 1 points uniform in u, n = blend_intervals() <= blend_samples (an even count,
+//    so u = 1/2 is one of them),
 //    then, for every scanned quantity (curvature, |J_i t|, |G_i| of each joint), a search for its
 //    maximum (Brent's method, refine_maximum()) in the bracket of the two grid neighbours of its
 //    largest grid value.
@@ -40,7 +41,7 @@ namespace steadyfeed {
 
 // How densely the path is sampled [-].
 struct ScanSettings {
-  int blend_samples = 64;      // grid intervals per blend, rounded up to an even number >= 2 [-]
+  int blend_samples = 64;      // most grid intervals per blend (blend_intervals()), even >= 2 [-]
   double line_spacing = 0.5;   // largest distance between samples on a line [mm], > 0
   int refine_iterations = 40;  // most evaluations per blend peak search [-], >= 0
   bool ramps = true;           // scan(): false evaluates every sample at cruise, a_t = 0 [-]
@@ -108,13 +109,36 @@ inline double refined_quantity(const PathSample& s, int q) {
   return std::fabs(s.g(q - 4));
 }
 
-// Appends the samples of blend segment i: an even uniform grid, then Brent's search for every
-// scanned quantity's peak (refine_maximum()).
+// Grid intervals of a blend's samples: scan.blend_samples (rounded up to even), fewer on a
+// parabola whose curvature peak is wide. Why that is safe: a parabola's |b' x b''| is constant
+// and |b'(u)|^2 / 4 = |a + u (b - a)|^2 (a, b its edge vectors) grows from its minimum Q by Q
+// again at w = sqrt(Q) / |b - a| either side, so its curvature, and the joint terms that follow
+// it, fall to a third of their peak there. A grid step of at most w / 4 puts several points on
+// the peak (the full grid's 1/64 is 0.7 w at the reversal threshold, where w is about 0.022), so
+// the bracket of the largest grid value holds the peak as on the full grid; the peak's value
+// comes from the search. A gentle corner (w = 1/2 at 90 degrees, 32 on a helix of 200 vertices
+// a turn) needs only the floor of 16: a quarter of the samples, the costliest part of planning.
+constexpr int min_blend_intervals = 16;
+inline int blend_intervals(const Segment<double>& seg, const ScanSettings& scan) {
+  const int full = std::max(2, scan.blend_samples + (scan.blend_samples % 2));
+  if (seg.kind != SegmentKind::parabola || full <= min_blend_intervals) return full;
+  const Eigen::Vector3d a = seg.p1 - seg.p0, d = (seg.p2 - seg.p1) - a;
+  const double dd = d.squaredNorm(), ad = a.dot(d);
+  if (!(dd > 0)) return min_blend_intervals;  // a straight "blend": no peak
+  const double q = std::max(a.squaredNorm() - ad * ad / dd, 0.0);
+  const double w = std::sqrt(q / dd);
+  if (!(w * full > 4)) return full;  // a step of 1/full is wider than w / 4, or w is NaN
+  const int n = static_cast<int>(std::ceil(4 / w));
+  return std::clamp(n + (n % 2), min_blend_intervals, full);
+}
+
+// Appends the samples of blend segment i: an even uniform grid (blend_intervals()), then
+// Brent's search for every scanned quantity's peak (refine_maximum()).
 // `lengths` is scratch for the grid's arc lengths, which come from one sweep.
 template <typename K>
 void blend_samples(const Path& path, const K& kin, std::size_t i, const ScanSettings& scan,
                    std::vector<PathSample>& out, std::vector<double>& lengths) {
-  const int n = std::max(2, scan.blend_samples + (scan.blend_samples % 2));
+  const int n = blend_intervals(path.segment(i), scan);
   const std::size_t first = out.size();
   lengths.resize(static_cast<std::size_t>(n) + 1);
   path.grid_arc_lengths(i, n, lengths.data());
@@ -200,7 +224,7 @@ std::vector<PathSample> samples_where(const Path& path, const K& kin, const Scan
     if (!(seg.length > 0) || !keep(i)) continue;
     count += seg.kind == SegmentKind::line
                  ? static_cast<std::size_t>(line_intervals(seg, scan)) + 1
-                 : static_cast<std::size_t>(scan.blend_samples) + 2 + refined_quantities;
+                 : static_cast<std::size_t>(blend_intervals(seg, scan)) + 1 + refined_quantities;
   }
   std::vector<PathSample> out;
   out.reserve(count);
