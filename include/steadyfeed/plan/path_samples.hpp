@@ -166,10 +166,13 @@ void blend_samples(const Path& path, const K& kin, std::size_t i, const ScanSett
     const double u = refine_maximum(
         f, {left.where.u, refined_quantity(left, q)}, {mid.where.u, refined_quantity(mid, q)},
         {right.where.u, refined_quantity(right, q)}, scan.refine_iterations);
-    // Kept only when it beats the grid: a tie (the grid point at u = 1/2) stays exact.
-    if (evaluate_sample(path, kin, i, u, sample) &&
-        refined_quantity(sample, q) > refined_quantity(out[best], q))
+    // Kept only when it beats the grid: a tie (the grid point at u = 1/2) stays exact. Its arc
+    // length, a quadrature, only then.
+    if (evaluate_sample(path, kin, i, u, sample, false) &&
+        refined_quantity(sample, q) > refined_quantity(out[best], q)) {
+      sample.where.s = start + path.arc_length(i, u);
       out.push_back(sample);
+    }
   }
 }
 
