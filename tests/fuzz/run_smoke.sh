@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Smoke run of the libFuzzer targets: configures and builds build/fuzz if needed, then runs each
 # target for N seconds (default 30), one after the other. Seeds come from tests/fuzz/seeds/<target>/
-# and, for fuzz_gcode, a few files of the shared corpus next to the repository (skipped if absent).
+# and, for fuzz_gcode and fuzz_program (both read G-code after a settings byte), a few files of
+# the shared corpus next to the repository (skipped if absent).
 # New corpus entries and crash files go under build/fuzz/fuzz-work/, never into the repository.
 # Exits non-zero if any target reports a crash, a leak, a timeout or an out-of-memory.
 #
@@ -15,7 +16,7 @@ source_dir="$(cd "$script_dir/../.." && pwd)"
 build_dir="${STEADYFEED_FUZZ_BUILD_DIR:-$source_dir/build/fuzz}"
 work_dir="$build_dir/fuzz-work"
 shared_corpus="$script_dir/../../../shared/corpus"
-targets=(fuzz_gcode fuzz_config fuzz_path)
+targets=(fuzz_gcode fuzz_config fuzz_path fuzz_program)
 
 # A handful of small, varied files of the shared corpus (relative to it).
 gcode_corpus_files=(
@@ -58,7 +59,7 @@ for target in "${targets[@]}"; do
   seeds=("$script_dir/seeds/$target")
   extra=()
   [[ -f "$script_dir/$target.dict" ]] && extra+=(-dict="$script_dir/$target.dict")
-  if [[ "$target" == fuzz_gcode ]]; then
+  if [[ "$target" == fuzz_gcode || "$target" == fuzz_program ]]; then
     if [[ -d "$shared_corpus" ]]; then
       # libFuzzer takes seed directories, so link the chosen files into a scratch directory.
       shared_seeds="$work_dir/$target/shared-seeds"
@@ -75,14 +76,18 @@ for target in "${targets[@]}"; do
     else
       echo "run_smoke: no shared corpus at $shared_corpus; using the repository seeds only"
     fi
+    [[ "$target" == fuzz_program ]] && extra+=(-dict="$script_dir/fuzz_gcode.dict")
     extra+=(-max_len=8192)
   elif [[ "$target" == fuzz_path ]]; then
     # Up to about 130 points at once; from the tiny seeds alone the length limit would grow slowly.
     extra+=(-max_len=400 -len_control=0)
   fi
+  timeout=25
+  # A windowed G2 plan can take 15 s under the sanitizers (findings/fuzz_program-1.txt).
+  [[ "$target" == fuzz_program ]] && timeout=90
   echo "== $target: ${seconds}s"
   log="$work_dir/$target/last-run.log"
-  (cd "$artifacts" && "$exe" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=25 \
+  (cd "$artifacts" && "$exe" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout="$timeout" \
     -print_final_stats=1 -artifact_prefix="$artifacts/" "${extra[@]}" \
     "$corpus" "${seeds[@]}") >"$log" 2>&1
   rc=$?
