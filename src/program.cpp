@@ -390,7 +390,8 @@ void ProgramPlanner::finish_run(const Run& run, const PathDiagnostics& diagnosti
   stats.length = length;
   stats.duration = totals_.duration - stats.start_time;
   totals_.length += stats.length;
-  totals_.dips += stats.dips.size();
+  program_detail::keep_deepest_dips(stats.dips, RunStats::max_dips, false);
+  totals_.dips += stats.dip_count;
   if (run.kind == RunKind::extrusion) {
     totals_.extrusion_length += stats.length;
     totals_.extrusion_at_feed_length += stats.at_feed_length;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -197,6 +198,35 @@ inline void record_lowest_binding(const RunSpeedPlan& plan, const PathStretches&
   }
 }
 
+// Keeps the `keep` deepest of `dips` (1 - speed / requested; ties by path order) in path order,
+// and the last one too when `keep_last` (a dip a later window may still deepen).
+inline void keep_deepest_dips(std::vector<SpeedDip>& dips, std::size_t keep, bool keep_last) {
+  if (dips.size() <= keep) return;
+  const auto depth = [](const SpeedDip& d) {
+    return d.requested > 0 ? 1 - d.speed / d.requested : 0.0;
+  };
+  const std::size_t candidates = dips.size() - (keep_last ? 1 : 0);
+  std::vector<double> depths;
+  depths.reserve(candidates);
+  for (std::size_t i = 0; i < candidates; ++i) depths.push_back(depth(dips[i]));
+  std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(keep - 1),
+                   depths.end(), std::greater<double>());
+  const double threshold = depths[keep - 1];  // the keep-th deepest
+  std::size_t ties = keep;                    // how many at the threshold fit after the deeper ones
+  for (std::size_t i = 0; i < candidates; ++i) ties -= depth(dips[i]) > threshold;
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < dips.size(); ++i) {
+    const double d = depth(dips[i]);
+    bool kept = i >= candidates || d > threshold;
+    if (!kept && d == threshold && ties > 0) {
+      kept = true;
+      --ties;
+    }
+    if (kept) dips[out++] = std::move(dips[i]);
+  }
+  dips.resize(out);
+}
+
 // One dip per run of consecutive stretches of `range` capped below their feed by a limit, at its
 // lowest. `capped_before` says whether the stretch before the range was capped (a window's
 // range continues the previous window's) and is left saying whether its last one is.
@@ -218,10 +248,14 @@ inline void record_dips(const RunSpeedPlan& plan, const PathStretches& stretches
     dip.limit = to_string(b.limit);
     dip.joint = b.joint;
     dip.position = b.position;
-    if (continues)
+    if (continues) {
       stats.dips.back() = dip;
-    else
-      stats.dips.push_back(dip);
+      continue;
+    }
+    stats.dips.push_back(dip);
+    ++stats.dip_count;
+    if (stats.dips.size() > 2 * RunStats::max_dips)
+      keep_deepest_dips(stats.dips, RunStats::max_dips, true);
   }
 }
 

@@ -78,7 +78,7 @@ nlohmann::json run_json(const RunStats& r) {
   j["speed_used_mm_s"] = r.speed_used;
   j["at_feed_length_mm"] = r.at_feed_length;
   j["at_feed_share"] = r.length > 0 ? r.at_feed_length / r.length : 0.0;
-  j["speed_dip_count"] = r.dips.size();
+  j["speed_dip_count"] = r.dip_count;  // speed_dips holds the deepest RunStats::max_dips
   nlohmann::json dips = nlohmann::json::array();
   for (const SpeedDip& d : r.dips)
     dips.push_back({{"line", d.line},

@@ -152,6 +152,7 @@ void expect_same_runs(const Keep& whole, const Keep& windowed, double tol = 1e-9
     EXPECT_EQ(a.cruise_ticks, b.cruise_ticks);
     EXPECT_EQ(a.limit_exceeded_ticks, b.limit_exceeded_ticks);
     EXPECT_EQ(a.dips.size(), b.dips.size());
+    EXPECT_EQ(a.dip_count, b.dip_count);
     EXPECT_EQ(a.first_line, b.first_line);
     EXPECT_EQ(a.last_line, b.last_line);
     EXPECT_EQ(a.max_deviation, b.max_deviation);
@@ -344,6 +345,54 @@ TEST(ProgramWindow, MemoryDoesNotGrowWithTheRun) {
   const std::size_t short_run = streaming_heap(2000, 256), long_run = streaming_heap(8000, 256);
   EXPECT_LT(long_run, short_run * 12 / 10 + 100000);
   EXPECT_LT(long_run, whole_long / 2);
+}
+
+// A meander on a Cartesian machine whose vertex i turns by 40 + 8 (i mod 13) degrees, alternately
+// left and right, 8 mm apart: every corner is a dip of its own (the tool reaches the feed on
+// each edge), and on an isotropic tool limit its depth grows with the turn alone.
+std::vector<ListedPoint> meander(std::size_t corners) {
+  std::vector<ListedPoint> points;
+  Eigen::Vector3d p(0, 0, 0);
+  double heading = 0;
+  for (std::size_t i = 0; i <= corners + 1; ++i) {
+    points.push_back({p, i + 1});
+    if (i > 0) {
+      const double turn = (40.0 + 8.0 * static_cast<double>(i % 13)) * M_PI / 180;
+      heading += i % 2 ? turn : -turn;
+    }
+    p += 8 * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0);
+  }
+  return points;
+}
+
+// A run keeps a bounded record of its dips: the RunStats::max_dips deepest, in path order, while
+// dip_count counts every one; the same whole and through a window, whose pieces prune the
+// record as it grows.
+TEST(ProgramWindow, DipsAreABoundedRecordOfTheDeepest) {
+  Config config = default_config();
+  config.machine.kinematics = Kinematics::cartesian;
+  config.planner.motion.speed = 100;
+  config.planner.motion.servo_period = 4e-3;
+  constexpr std::size_t corners = 13 * 200;  // 200 corners of each turn
+  const std::vector<ListedPoint> pts = meander(corners);
+  const Keep whole = plan_points(config, 0, pts), windowed = plan_points(config, 64, pts);
+  for (const Keep* k : {&whole, &windowed}) {
+    ASSERT_EQ(k->runs.size(), 1u);
+    const RunStats& r = k->runs[0];
+    EXPECT_EQ(r.dip_count, corners);
+    ASSERT_EQ(r.dips.size(), RunStats::max_dips);
+    // The 1000 deepest are the 200 corners of each of the five sharpest turns (i mod 13 >= 8).
+    for (std::size_t j = 0; j < r.dips.size(); ++j) {
+      const std::size_t vertex = r.dips[j].line - 1;
+      EXPECT_GE(vertex % 13, 8u) << "dip " << j << " at line " << r.dips[j].line;
+      if (j > 0) {
+        EXPECT_GT(r.dips[j].line, r.dips[j - 1].line);
+      }
+    }
+    EXPECT_EQ(r.limit_exceeded_ticks, 0u);
+  }
+  for (std::size_t j = 0; j < RunStats::max_dips; ++j)
+    EXPECT_EQ(whole.runs[0].dips[j].line, windowed.runs[0].dips[j].line) << j;
 }
 
 // The reader's pieces of a run join to the run read whole.

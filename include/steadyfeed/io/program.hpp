@@ -155,7 +155,12 @@ struct RunStats {
   double speed = 0;                // highest speed asked for (feed) [mm/s]
   double speed_used = 0;           // lowest cruise speed used over the run's paths [mm/s]
   double at_feed_length = 0;       // path length run at its requested feed [mm]
-  std::vector<SpeedDip> dips;      // profile policy: where a limit lowered the speed
+  // Profile policy: where a limit lowered the speed, one dip per stretch of the run held below
+  // its feed, at its lowest. At most max_dips are kept, the deepest (1 - speed / requested), in
+  // path order, so that a run of any length keeps a bounded record; dip_count counts them all.
+  static constexpr std::size_t max_dips = 1000;  // [count]
+  std::vector<SpeedDip> dips;
+  std::uint64_t dip_count = 0;     // dips of the run, kept or not [count]
   double peak_speed = 0;           // highest path speed reached [mm/s]
   double start_time = 0;           // time of the first record [s]
   double duration = 0;             // time from first to last record [s]
