@@ -541,6 +541,9 @@ bool ProgramPlanner::grow_window(const K& kinematics, std::size_t held_last) {
     longer->origin = cur.origin;
   longer->s_origin = cur.s_origin;
   o.cur = std::move(longer);
+  // The overlap was doubled back to the entry: kept, the next window would start there again,
+  // the same window as the round before, and could not agree any better.
+  o.overlap = 0;
   return true;
 }
 
