@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <string>
 #include <vector>
 
 #include "reference.hpp"
@@ -59,28 +60,43 @@ TEST(ArcLength, QuadraticCornerBlendsAllAngles) {
   }
 }
 
+// at_grid(n) of `curve` against the long-double reference at every grid point, for grid sizes
+// on both sides of the panel thresholds (16 for the 8- and 4-point rules, 32 for the 16-point).
+void expect_grid_matches_reference(const QuadraticBezier<3>& curve, const std::string& what) {
+  const steadyfeed::QuadraticArcLength<3, double> arc(curve);
+  const auto poly = ref::to_ref(curve.control_points());
+  const long double total = ref::bezier_length(poly, 1);
+  for (const int n : {1, 2, 3, 15, 16, 31, 32, 64}) {
+    std::vector<double> grid(static_cast<std::size_t>(n) + 1, -1.0);
+    arc.at_grid(n, grid.data());
+    EXPECT_EQ(grid.back(), arc(1.0)) << what << ", n " << n;
+    for (int j = 0; j <= n; ++j) {
+      const long double want = ref::bezier_length(poly, static_cast<long double>(j) / n);
+      EXPECT_LE(std::fabs(grid[static_cast<std::size_t>(j)] - want), 1e-14 * total)
+          << what << ", n " << n << ", j " << j;
+    }
+  }
+}
+
 // The one-sweep grid of QuadraticArcLength (the feasibility scan's) against the long-double
 // reference at every grid point, for corners from nearly straight to nearly reversing (the
-// closed form and every quadrature rule) and grid sizes on both sides of the panel threshold.
+// closed form and every quadrature rule).
 TEST(ArcLength, QuadraticGridMatchesReferenceAtEveryPoint) {
   const Eigen::Vector3d v(3, 4, 5);
   for (const double deg : {0.5, 5.0, 20.0, 60.0, 120.0, 175.0}) {
     const double t = deg * M_PI / 180;
-    const QuadraticBezier<3> b(v - Eigen::Vector3d(1, 0, 0), v,
-                               v + 0.7 * Eigen::Vector3d(std::cos(t), std::sin(t), 0));
-    const steadyfeed::QuadraticArcLength<3, double> arc(b);
-    const auto poly = ref::to_ref(b.control_points());
-    const long double total = ref::bezier_length(poly, 1);
-    for (const int n : {1, 2, 31, 32, 64}) {
-      std::vector<double> grid(static_cast<std::size_t>(n) + 1, -1.0);
-      arc.at_grid(n, grid.data());
-      EXPECT_EQ(grid.back(), arc(1.0)) << deg << " degrees, n " << n;
-      for (int j = 0; j <= n; ++j) {
-        const long double want = ref::bezier_length(poly, static_cast<long double>(j) / n);
-        EXPECT_LE(std::fabs(grid[static_cast<std::size_t>(j)] - want), 1e-14 * total)
-            << deg << " degrees, n " << n << ", j " << j;
-      }
-    }
+    expect_grid_matches_reference(
+        QuadraticBezier<3>(v - Eigen::Vector3d(1, 0, 0), v,
+                           v + 0.7 * Eigen::Vector3d(std::cos(t), std::sin(t), 0)),
+        std::to_string(deg) + " degrees");
+  }
+  // Curves whose speed roots lie just beyond each rule's switch (d^2 = 16 and 1600, in
+  // parameter units squared): the panels' worst case, where too small a grid shows.
+  for (const double d2 : {15.9, 16.1, 1599.0, 1601.0}) {
+    // b'(u) / 2 = a + u b with b = (0, 1, 0) and a = (sqrt(d2), -1/2, 0): least speed at u = 1/2.
+    const Eigen::Vector3d a(std::sqrt(d2), -0.5, 0), b(0, 1, 0);
+    expect_grid_matches_reference(QuadraticBezier<3>(v, v + a, v + 2 * a + b),
+                                  "roots at d^2 " + std::to_string(d2));
   }
 }
 

@@ -87,12 +87,15 @@ class QuadraticArcLength {
   }
 
   // Arc lengths at u = j / n for j = 0..n into out[0..n] [mm], n >= 1: operator()'s values to
-  // rounding in one sweep. Where a quadrature rule is in use the speed's roots lie a parameter
-  // unit or more away, so with n >= 32 panels a 4-point rule per panel is exact to 1e-17 and
-  // the panels are summed; otherwise each point is evaluated. out[n] is operator()(1) exactly.
+  // rounding in one sweep. Where a quadrature rule is in use the speed's roots lie d >= 1
+  // parameter units away, and a 4-point rule on a panel of width 1/n errs by about
+  // (1 / (4 n d))^8: with n >= 32 panels (d >= 4, the 8- and 4-point rules, with n >= 16) that
+  // is below 1e-17 and the panels are summed; otherwise each point is evaluated. out[n] is
+  // operator()(1) exactly.
   void at_grid(int n, Scalar* out) const noexcept {
     out[0] = 0;
-    if (rule_ == Rule::closed || n < 32) {
+    const bool far = rule_ == Rule::gauss8 || rule_ == Rule::gauss4;
+    if (rule_ == Rule::closed || n < (far ? 16 : 32)) {
       for (int j = 1; j <= n; ++j)
         out[j] = (*this)(static_cast<Scalar>(j) / static_cast<Scalar>(n));
       return;
