@@ -608,9 +608,10 @@ class CruiseWindow {
 };
 
 // Ripple over cruise ticks: distance along the path between consecutive setpoints, the chord
-// within one line segment, the path's arc length otherwise. The arc length at a setpoint is
-// computed once and kept for the next tick: on slicer output most cruise ticks lie on blends,
-// where each costs a quadrature.
+// within one line segment, the path's arc length otherwise: within one blend by a short
+// quadrature of the step where that is exact (BasicPath::short_arc_length), else as the
+// difference of the arc lengths at the two setpoints, each computed once and kept for the
+// next tick. On slicer output most cruise ticks lie on blends, where each costs a quadrature.
 class RippleMeter {
  public:
   // |ds / (v Ts) - 1| of the tick pair prev -> sp at cruise speed `cruise` [mm/s] (0: none).
@@ -620,10 +621,11 @@ class RippleMeter {
     double arc = 0;
     double ripple = -1;
     if (cruise > 0) {
-      double ds;
-      if (sp.segment == prev.segment && path.segment(sp.segment).kind == SegmentKind::line) {
+      double ds = 0;
+      const bool same = sp.segment == prev.segment;
+      if (same && path.segment(sp.segment).kind == SegmentKind::line) {
         ds = (sp.position - prev.position).norm();
-      } else {
+      } else if (!(same && path.short_arc_length(sp.segment, prev.u, sp.u, ds))) {
         if (!have_prev_arc_)
           prev_arc_ = path.segment(prev.segment).start + path.arc_length(prev.segment, prev.u);
         arc = path.segment(sp.segment).start + path.arc_length(sp.segment, sp.u);

@@ -100,6 +100,50 @@ TEST(ArcLength, QuadraticGridMatchesReferenceAtEveryPoint) {
   }
 }
 
+// short_step() against the long-double reference wherever it answers, on steps from 1/1000 to
+// the whole curve at several places, on the corners and the curves at each rule's switch of the
+// grid test: it must answer on the tick-sized steps and never be off where it does.
+TEST(ArcLength, QuadraticShortStepIsExactWhereItAnswers) {
+  const Eigen::Vector3d v(3, 4, 5);
+  std::vector<QuadraticBezier<3>> curves;
+  for (const double deg : {0.5, 5.0, 20.0, 60.0, 120.0, 175.0}) {
+    const double t = deg * M_PI / 180;
+    curves.emplace_back(v - Eigen::Vector3d(1, 0, 0), v,
+                        v + 0.7 * Eigen::Vector3d(std::cos(t), std::sin(t), 0));
+  }
+  for (const double d2 : {1.1, 15.9, 16.1, 1599.0, 1601.0}) {
+    const Eigen::Vector3d a(std::sqrt(d2), -0.5, 0), b(0, 1, 0);
+    curves.emplace_back(v, v + a, v + 2 * a + b);
+  }
+  int answered = 0;
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    const steadyfeed::QuadraticArcLength<3, double> arc(curves[c]);
+    const auto poly = ref::to_ref(curves[c].control_points());
+    const long double total = ref::bezier_length(poly, 1);
+    for (const double w : {1e-3, 0.01, 1.0 / 32, 0.05, 1.0 / 16, 0.1, 0.25, 0.5, 1.0}) {
+      for (const double u0 : {0.0, 0.3, 0.5 - w / 2, 1.0 - w}) {
+        if (u0 < 0) continue;
+        double step = -1;
+        if (!arc.short_step(u0, u0 + w, step)) {
+          EXPECT_EQ(step, -1) << "curve " << c;
+          continue;
+        }
+        ++answered;
+        const long double want = ref::bezier_length(poly, static_cast<long double>(u0 + w)) -
+                                 ref::bezier_length(poly, static_cast<long double>(u0));
+        EXPECT_LE(std::fabs(step - want), 1e-15 * total) << "curve " << c << ", step " << w;
+      }
+    }
+    // A tick-sized step is answered where a quadrature rule is in use: the nearly straight
+    // corner and every curve built with its roots a parameter unit or more away.
+    double step = 0;
+    if (c == 0 || c >= 6) {
+      EXPECT_TRUE(arc.short_step(0.4, 0.41, step)) << "curve " << c;
+    }
+  }
+  EXPECT_GT(answered, 50);
+}
+
 TEST(ArcLength, QuadraticDegenerateCases) {
   const Eigen::Vector3d a(1, 2, 3), b(4, 6, 3), c(7, 10, 3);
   expect_quadratic_matches(a, b, c, 1e-12, "exactly straight, evenly spaced");

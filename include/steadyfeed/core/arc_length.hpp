@@ -110,6 +110,20 @@ class QuadraticArcLength {
     out[n] = (*this)(Scalar(1));
   }
 
+  // Arc length from u0 to u1 [mm], 0 <= u0 <= u1 <= 1, into `out` by one 4-point rule where
+  // that is exact to rounding: a quadrature rule is in use and u1 - u0 is no wider than
+  // at_grid()'s panels (1/16, or 1/32 for the 16-point rule). False otherwise, `out` untouched:
+  // then operator()(u1) - operator()(u0) is the way. Cheaper than either evaluation when the
+  // curve is far from straight, and free of their cancellation.
+  bool short_step(Scalar u0, Scalar u1, Scalar& out) const noexcept {
+    if (rule_ == Rule::closed) return false;
+    const bool far = rule_ == Rule::gauss8 || rule_ == Rule::gauss4;
+    if (!(u1 - u0 <= (far ? Scalar(1) / Scalar(16) : Scalar(1) / Scalar(32)))) return false;
+    const auto speed = [&](Scalar t) { return Scalar(2) * (a_vec_ + t * b_vec_).norm(); };
+    out = gauss_legendre<4, Scalar>(speed, u0, u1);
+    return true;
+  }
+
   // Parametric speed |b'(u)| [mm], cheaper than a full evaluation of the curve.
   Scalar speed(Scalar u) const noexcept { return Scalar(2) * (a_vec_ + u * b_vec_).norm(); }
 

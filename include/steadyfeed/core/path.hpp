@@ -160,6 +160,15 @@ class BasicPath {
     }
   }
 
+  // Arc length from u0 to u1 on segment i [mm], 0 <= u0 <= u1 <= 1, into `out` where one short
+  // quadrature gives it exactly (a parabolic blend, QuadraticArcLength::short_step()); false
+  // otherwise, `out` untouched: then arc_length(i, u1) - arc_length(i, u0) is the way.
+  bool short_arc_length(std::size_t i, Scalar u0, Scalar u1, Scalar& out) const noexcept {
+    const Segment<Scalar>& seg = segments_[i];
+    if (seg.kind != SegmentKind::parabola) return false;
+    return parabolas_[static_cast<std::size_t>(seg.table)].short_step(u0, u1, out);
+  }
+
   // Arc lengths from the start of segment i at u = j / n, j = 0..n, into out[0..n] [mm]: the
   // values of arc_length(i, j / n) to rounding, in one sweep (planning: the feasibility grid).
   void grid_arc_lengths(std::size_t i, int n, Scalar* out) const noexcept {
