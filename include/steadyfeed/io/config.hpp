@@ -115,7 +115,9 @@ struct ProgramSettings {
   // Key planner.window_vertices: the profile policy plans a run longer than this through a
   // window of about this many vertices that moves along the run, so that memory does not grow
   // with the run and setpoints leave while the rest is read; the G-code reader hands runs
-  // over in pieces of this size. 0 plans every run whole [count], else >= 16.
+  // over in pieces of this size. Windows overlap by the vertices a stop at their end slows, which
+  // are planned again: far below the default, each vertex is planned several times (about five
+  // at 40). 0 plans every run whole [count], else >= 16.
   std::size_t window_vertices = 1024;
 };
 
