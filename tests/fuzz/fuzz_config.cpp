@@ -15,21 +15,18 @@
 #include <utility>
 #include <vector>
 
+#include "fuzz_finding.hpp"
 #include "steadyfeed/io/config.hpp"
 #include "steadyfeed/plan/error.hpp"
 
+const char* const steadyfeed::fuzz::target_name = "fuzz_config";
+
 namespace {
 
+using steadyfeed::fuzz::finding;
+using steadyfeed::fuzz::require;
+
 using steadyfeed::Config;
-
-[[noreturn]] void finding(const std::string& what) {
-  std::fprintf(stderr, "fuzz_config finding: %s\n", what.c_str());
-  __builtin_trap();
-}
-
-void require(bool ok, const std::string& what) {
-  if (!ok) finding(what);
-}
 
 // Runs `action`; returns false if it threw a config Error, traps on anything else.
 template <typename Action>

@@ -19,10 +19,16 @@
 #include <string>
 #include <vector>
 
-#include "steadyfeed/plan/error.hpp"
+#include "fuzz_finding.hpp"
 #include "steadyfeed/io/gcode.hpp"
+#include "steadyfeed/plan/error.hpp"
+
+const char* const steadyfeed::fuzz::target_name = "fuzz_gcode";
 
 namespace {
+
+using steadyfeed::fuzz::finding;
+using steadyfeed::fuzz::require;
 
 using steadyfeed::Event;
 using steadyfeed::GcodeSummary;
@@ -34,15 +40,6 @@ using steadyfeed::RunVertex;
 constexpr std::size_t max_arc_chords = 20000;
 // Longest piece handed to GcodeReader::feed() [bytes].
 constexpr std::size_t max_piece = 17;
-
-[[noreturn]] void finding(const std::string& what) {
-  std::fprintf(stderr, "fuzz_gcode finding: %s\n", what.c_str());
-  __builtin_trap();
-}
-
-void require(bool ok, const char* what) {
-  if (!ok) finding(what);
-}
 
 // Everything one reading produced.
 struct Outcome {

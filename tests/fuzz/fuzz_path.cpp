@@ -32,13 +32,19 @@
 
 #include <Eigen/Core>
 
+#include "fuzz_finding.hpp"
 #include "steadyfeed/core/motion_profile.hpp"
 #include "steadyfeed/core/path.hpp"
 #include "steadyfeed/core/stepper.hpp"
 #include "steadyfeed/plan/error.hpp"
 #include "steadyfeed/plan/path_builder.hpp"
 
+const char* const steadyfeed::fuzz::target_name = "fuzz_path";
+
 namespace {
+
+using steadyfeed::fuzz::finding;
+using steadyfeed::fuzz::require;
 
 using steadyfeed::BlendSettings;
 using steadyfeed::BlendShape;
@@ -55,15 +61,6 @@ constexpr std::int64_t tick_budget = 50000;
 constexpr double speed_slack = 1e-9;
 // Allowed excess of a blend's deviation over its tolerance [mm, relative above 1 mm].
 constexpr double tolerance_slack = 1e-9;
-
-[[noreturn]] void finding(const std::string& what) {
-  std::fprintf(stderr, "fuzz_path finding: %s\n", what.c_str());
-  __builtin_trap();
-}
-
-void require(bool ok, const char* what) {
-  if (!ok) finding(what);
-}
 
 // Reads the input front to back; past the end every byte is 0.
 class Bytes {

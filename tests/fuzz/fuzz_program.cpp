@@ -20,24 +20,21 @@
 #include <sstream>
 #include <string>
 
+#include "fuzz_finding.hpp"
 #include "steadyfeed/io/config.hpp"
 #include "steadyfeed/io/gcode.hpp"
 #include "steadyfeed/io/program.hpp"
 #include "steadyfeed/plan/error.hpp"
 
+const char* const steadyfeed::fuzz::target_name = "fuzz_program";
+
 namespace {
+
+using steadyfeed::fuzz::finding;
+using steadyfeed::fuzz::require;
 
 // Records of one input before it is stopped [count].
 constexpr std::uint64_t max_ticks = 20000;
-
-[[noreturn]] void finding(const std::string& what) {
-  std::fprintf(stderr, "fuzz_program finding: %s\n", what.c_str());
-  __builtin_trap();
-}
-
-void require(bool ok, const char* what) {
-  if (!ok) finding(what);
-}
 
 // Thrown by the sink to stop a long program; not a steadyfeed::Error, so it cannot be confused
 // with the planner's own errors.
