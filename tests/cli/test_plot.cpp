@@ -378,13 +378,21 @@ std::vector<LayerPanel> layer_panels(const std::string& svg) {
                  tag_numbers(part, "data-box"),
                  "",
                  {}};
-    std::smatch m;
-    if (std::regex_search(part, m, std::regex("<text[^>]*>(layer [^<]*)</text>"))) p.label = m[1];
+    // Plain finds, not std::regex: libstdc++'s matcher recurses once per character a [^']*
+    // takes, which overflows the stack on a long path under ASan.
+    for (std::size_t t = part.find("<text"); t != std::string::npos && p.label.empty();
+         t = part.find("<text", t + 1)) {
+      const std::size_t open = part.find('>', t);
+      if (open == std::string::npos || part.compare(open + 1, 6, "layer ") != 0) continue;
+      p.label = part.substr(open + 1, part.find('<', open) - (open + 1));
+    }
     if (p.frame.size() != 4 || p.box.size() != 4) return {};
-    static const std::regex path("<path class='extrusion'[^>]* d='([^']*)'");
-    for (auto it = std::sregex_iterator(part.begin(), part.end(), path);
-         it != std::sregex_iterator(); ++it) {
-      std::string d = (*it)[1];
+    const std::string tag = "<path class='extrusion'";
+    for (std::size_t t = part.find(tag); t != std::string::npos; t = part.find(tag, t + 1)) {
+      const std::size_t close = part.find('>', t), d0 = part.find(" d='", t);
+      if (d0 == std::string::npos || d0 > close) continue;
+      const std::size_t d1 = part.find('\'', d0 + 4);
+      std::string d = part.substr(d0 + 4, d1 - (d0 + 4));
       std::replace(d.begin(), d.end(), 'M', ' ');
       std::istringstream in(d);
       for (double x, y; in >> x >> y;) {  // tenths of a pixel
