@@ -79,6 +79,12 @@ bool tessellate_arc(const ArcGeometry& arc, double chord_tolerance, std::size_t 
   const int second = arc.plane.second;
   const int normal = arc.plane.normal;
   out.reserve(out.size() + n);
+  const std::size_t before = out.size();
+  // A chord end equal in double to the point before it (an arc far from the origin, whose
+  // chords are below the coordinates' resolution there) is left out: a move must move.
+  const auto same_as_last = [&](const Eigen::Vector3d& p) {
+    return out.size() > before ? out.back() == p : p == arc.start;
+  };
   for (std::size_t k = 1; k < n; ++k) {
     const double f = static_cast<double>(k) / static_cast<double>(n);
     const double angle = a0 + sweep * f;
@@ -87,8 +93,9 @@ bool tessellate_arc(const ArcGeometry& arc, double chord_tolerance, std::size_t 
     p[first] = arc.centre.x() + radius * std::cos(angle);
     p[second] = arc.centre.y() + radius * std::sin(angle);
     p[normal] = arc.start[normal] + (arc.end[normal] - arc.start[normal]) * f;
-    out.push_back(p);
+    if (!same_as_last(p)) out.push_back(p);
   }
+  if (out.size() > before && out.back() == arc.end) out.pop_back();  // the end is kept exact
   out.push_back(arc.end);
   return true;
 }

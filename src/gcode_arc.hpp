@@ -53,7 +53,9 @@ bool arc_centre_from_radius(const Eigen::Vector2d& p, const Eigen::Vector2d& q, 
 double arc_sweep(const ArcGeometry& arc);
 
 // Appends the arc's chord end points after its start to out, the last being exactly arc.end.
-// Chords deviate from the arc by at most chord_tolerance [mm] and span at most 90 degrees.
+// Chords deviate from the arc by at most chord_tolerance [mm] and span at most 90 degrees; no
+// point equals the one before it (or the start), so a chord end that rounds onto its
+// neighbour, far from the origin, is left out.
 // Returns false, appending nothing, if more than max_chords chords would be needed.
 bool tessellate_arc(const ArcGeometry& arc, double chord_tolerance, std::size_t max_chords,
                     std::vector<Eigen::Vector3d>& out);

@@ -442,6 +442,29 @@ TEST(GcodeArcs, ToleranceControlsVertexCount) {
   EXPECT_EQ(few - 2, static_cast<std::size_t>(std::ceil(pi / std::acos(1 - 0.1 / 10))));
 }
 
+// Far from the origin (y = 2.2e33 mm, where an ulp is 2.7e17 mm) chord ends round onto each
+// other: two symmetric ones of this circle came out equal (found by fuzz_gcode), a travel
+// "move" that does not move. No vertex may repeat the one before it, and the arc still ends
+// exactly at its end, with all of its E.
+TEST(GcodeArcs, ChordEndsBelowTheResolutionAreLeftOut) {
+  ParseOptions fine;
+  fine.arc_chord_tolerance = 1e-5;
+  const std::string far_y = "2222222222222222222222222222222222";
+  const Eigen::Vector3d start(1, std::stod(far_y), 1);
+  for (const std::string e : {"", " E1"}) {
+    const auto p = parse("M83\nG0 X1 Y" + far_y + " Z1\nG2 I9.25 F1000" + e + "\n", fine);
+    ASSERT_FALSE(p.runs.empty()) << e;
+    const steadyfeed::Run& run = p.runs.back();
+    EXPECT_GT(run.vertices.size(), 1000u) << e;
+    for (std::size_t k = 1; k < run.vertices.size(); ++k)
+      EXPECT_NE(run.vertices[k].position, run.vertices[k - 1].position) << e << ", vertex " << k;
+    EXPECT_EQ(run.vertices.back().position, start) << e;
+    if (!e.empty()) {
+      EXPECT_DOUBLE_EQ(run.vertices.back().e - run.vertices.front().e, 1.0);
+    }
+  }
+}
+
 TEST(GcodeArcs, ExtrusionFollowsArcLength) {
   const auto p = parse("M83\nG1 X10 Y0 F600\nG3 X-10 Y0 I-10 J0 E5\n");
   const steadyfeed::Run& run = p.runs.back();
