@@ -72,7 +72,7 @@ class QuadraticArcLength {
 
   // Arc length from 0 to u [mm].
   Scalar operator()(Scalar u) const noexcept {
-    const auto speed = [&](Scalar t) { return Scalar(2) * (a_vec_ + t * b_vec_).norm(); };
+    const auto speed = [this](Scalar t) { return this->speed(t); };
     switch (rule_) {
       case Rule::closed:
         return primitive(u - u_min_, (a_vec_ + u * b_vec_).norm()) - at_zero_;
@@ -87,20 +87,18 @@ class QuadraticArcLength {
   }
 
   // Arc lengths at u = j / n for j = 0..n into out[0..n] [mm], n >= 1: operator()'s values to
-  // rounding in one sweep. Where a quadrature rule is in use the speed's roots lie d >= 1
-  // parameter units away, and a 4-point rule on a panel of width 1/n errs by about
-  // (1 / (4 n d))^8: with n >= 32 panels (d >= 4, the 8- and 4-point rules, with n >= 16) that
-  // is below 1e-17 and the panels are summed; otherwise each point is evaluated. out[n] is
+  // rounding in one sweep. With at least exact_panels() panels a 4-point rule per panel is exact
+  // to rounding and the panels are summed; otherwise each point is evaluated. out[n] is
   // operator()(1) exactly.
   void at_grid(int n, Scalar* out) const noexcept {
     out[0] = 0;
-    const bool far = rule_ == Rule::gauss8 || rule_ == Rule::gauss4;
-    if (rule_ == Rule::closed || n < (far ? 16 : 32)) {
+    const int panels = exact_panels();
+    if (panels == 0 || n < panels) {
       for (int j = 1; j <= n; ++j)
         out[j] = (*this)(static_cast<Scalar>(j) / static_cast<Scalar>(n));
       return;
     }
-    const auto speed = [&](Scalar t) { return Scalar(2) * (a_vec_ + t * b_vec_).norm(); };
+    const auto speed = [this](Scalar t) { return this->speed(t); };
     Scalar sum = 0;
     for (int j = 1; j < n; ++j) {
       sum += gauss_legendre<4, Scalar>(speed, static_cast<Scalar>(j - 1) / static_cast<Scalar>(n),
@@ -111,15 +109,13 @@ class QuadraticArcLength {
   }
 
   // Arc length from u0 to u1 [mm], 0 <= u0 <= u1 <= 1, into `out` by one 4-point rule where
-  // that is exact to rounding: a quadrature rule is in use and u1 - u0 is no wider than
-  // at_grid()'s panels (1/16, or 1/32 for the 16-point rule). False otherwise, `out` untouched:
-  // then operator()(u1) - operator()(u0) is the way. Cheaper than either evaluation when the
-  // curve is far from straight, and free of their cancellation.
+  // that is exact to rounding: u1 - u0 is no wider than a panel of exact_panels(). False
+  // otherwise, `out` untouched: then operator()(u1) - operator()(u0) is the way. No dearer than
+  // either evaluation (cheaper on the 8- and 16-point rules), and free of their cancellation.
   bool short_step(Scalar u0, Scalar u1, Scalar& out) const noexcept {
-    if (rule_ == Rule::closed) return false;
-    const bool far = rule_ == Rule::gauss8 || rule_ == Rule::gauss4;
-    if (!(u1 - u0 <= (far ? Scalar(1) / Scalar(16) : Scalar(1) / Scalar(32)))) return false;
-    const auto speed = [&](Scalar t) { return Scalar(2) * (a_vec_ + t * b_vec_).norm(); };
+    const int panels = exact_panels();
+    if (panels == 0 || !(u1 - u0 <= Scalar(1) / static_cast<Scalar>(panels))) return false;
+    const auto speed = [this](Scalar t) { return this->speed(t); };
     out = gauss_legendre<4, Scalar>(speed, u0, u1);
     return true;
   }
@@ -130,6 +126,21 @@ class QuadraticArcLength {
  private:
   // How s(u) is evaluated, chosen from the distance of the speed's complex roots.
   enum class Rule : unsigned char { closed, gauss16, gauss8, gauss4 };
+
+  // Fewest panels of width 1/n on which one 4-point rule is exact to rounding [count]; 0 for the
+  // closed form. The speed's roots lie d parameter units away, d >= 1 for the 16-point rule and
+  // d >= 4 for the 8- and 4-point ones, and a 4-point rule on a panel of width 1/n errs by about
+  // (1 / (4 n d))^8: below 1e-17 from 32 panels and from 16 respectively.
+  int exact_panels() const noexcept {
+    switch (rule_) {
+      case Rule::closed:
+        return 0;
+      case Rule::gauss16:
+        return 32;
+      default:
+        return 16;
+    }
+  }
 
   // 2 * antiderivative of sqrt(a t^2 + m) at t = u - u_min, given half_speed = sqrt(a t^2 + m).
   Scalar primitive(Scalar t, Scalar half_speed) const noexcept {
