@@ -8,8 +8,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
-#include <functional>
 #include <limits>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -202,28 +202,20 @@ inline void record_lowest_binding(const RunSpeedPlan& plan, const PathStretches&
 // and the last one too when `keep_last` (a dip a later window may still deepen).
 inline void keep_deepest_dips(std::vector<SpeedDip>& dips, std::size_t keep, bool keep_last) {
   if (dips.size() <= keep) return;
-  const auto depth = [](const SpeedDip& d) {
-    return d.requested > 0 ? 1 - d.speed / d.requested : 0.0;
+  const auto depth = [&dips](std::size_t i) {
+    return dips[i].requested > 0 ? 1 - dips[i].speed / dips[i].requested : 0.0;
   };
-  const std::size_t candidates = dips.size() - (keep_last ? 1 : 0);
-  std::vector<double> depths;
-  depths.reserve(candidates);
-  for (std::size_t i = 0; i < candidates; ++i) depths.push_back(depth(dips[i]));
-  std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(keep - 1),
-                   depths.end(), std::greater<double>());
-  const double threshold = depths[keep - 1];  // the keep-th deepest
-  std::size_t ties = keep;                    // how many at the threshold fit after the deeper ones
-  for (std::size_t i = 0; i < candidates; ++i) ties -= depth(dips[i]) > threshold;
+  std::vector<std::size_t> deepest(dips.size() - (keep_last ? 1 : 0));
+  std::iota(deepest.begin(), deepest.end(), std::size_t{0});
+  // Stable: of equally deep dips the earlier ones come first.
+  std::stable_sort(deepest.begin(), deepest.end(),
+                   [&](std::size_t x, std::size_t y) { return depth(x) > depth(y); });
+  std::vector<bool> kept(dips.size(), false);
+  kept.back() = keep_last;
+  for (std::size_t k = 0; k < keep; ++k) kept[deepest[k]] = true;
   std::size_t out = 0;
-  for (std::size_t i = 0; i < dips.size(); ++i) {
-    const double d = depth(dips[i]);
-    bool kept = i >= candidates || d > threshold;
-    if (!kept && d == threshold && ties > 0) {
-      kept = true;
-      --ties;
-    }
-    if (kept) dips[out++] = std::move(dips[i]);
-  }
+  for (std::size_t i = 0; i < dips.size(); ++i)
+    if (kept[i]) dips[out++] = std::move(dips[i]);
   dips.resize(out);
 }
 
