@@ -392,16 +392,13 @@ void ProgramPlanner::finish_run(const Run& run, const PathDiagnostics& diagnosti
   totals_.length += stats.length;
   program_detail::keep_deepest_dips(stats.dips, RunStats::max_dips, false);
   totals_.dips += stats.dip_count;
+  totals_.capped_blends += stats.capped;
   if (run.kind == RunKind::extrusion) {
     totals_.extrusion_length += stats.length;
     totals_.extrusion_at_feed_length += stats.at_feed_length;
   }
   ++totals_.runs;
 
-  if (stats.capped > 0)
-    warn(stats.first_line, std::to_string(stats.capped) + " corner blend(s) of this " +
-                               to_string(run.kind) +
-                               " run were made smaller than asked to fit their edges");
   if (diagnostics.stops > 0)
     warn(stats.first_line, std::to_string(diagnostics.stops) + " near-reversal(s) in this " +
                                to_string(run.kind) + " run became exact stops");

@@ -212,9 +212,10 @@ int plan(CliOptions& o, const char* argv0, std::optional<FileOutput>& out) {
   if (plot) write_plot(o, *plot, machine, totals, sink);
   fmt::print(stderr,
              "planner_cli: {} runs ({} skipped), {} ticks, {:.6g} s, {:.6g} mm, {} warnings, "
-             "max ripple {:.3g}, max deviation {:.3g} mm\n",
+             "{} blends shortened to fit their edges, max ripple {:.3g}, max deviation {:.3g} "
+             "mm\n",
              totals.runs, totals.skipped_runs, totals.ticks, totals.duration, totals.length,
-             totals.warnings, sink.max_ripple(), sink.max_deviation());
+             totals.warnings, totals.capped_blends, sink.max_ripple(), sink.max_deviation());
   return exit_ok;
 }
 

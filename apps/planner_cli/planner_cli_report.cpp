@@ -142,6 +142,7 @@ void write_report(const std::string& path, const ReportInputs& inputs, const Con
                                       ? totals.extrusion_at_feed_length / totals.extrusion_length
                                       : 0.0},
       {"speed_dips", totals.dips},
+      {"capped_blends", totals.capped_blends},
       {"duration_s", totals.duration},
       {"warnings", totals.warnings},
       {"limit_exceeded_ticks", totals.limit_exceeded_ticks},

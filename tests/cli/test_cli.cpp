@@ -252,6 +252,41 @@ TEST(Cli, ManyWarningsArePrintedInPartAndReportedInFull) {
   }
 }
 
+// A blend shortened to fit its edges deviates less than asked: counted in the report and the
+// summary line, not warned about (slicer files have thousands). A staircase of 0.1 mm steps
+// then 5 mm steps, all right angles: at the default tolerance of 0.05 mm a parabola asks
+// delta = 2 tol / sin(45 deg) = 0.141 mm, more than half a 0.1 mm edge and less than half a
+// 5 mm one, so exactly the corners next to a short edge are capped.
+TEST(Cli, ShortenedBlendsAreCountedNotWarned) {
+  const fs::path dir = scratch();
+  std::ofstream gcode(dir / "stairs.gcode");
+  gcode << "G21\nG90\nM83\nG1 X0 Y0 Z0.3 F1200\n";
+  const double steps[] = {0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 5, 5, 5, 5, 5, 5};
+  double x = 0, y = 0;
+  for (std::size_t i = 0; i < std::size(steps); ++i) {
+    (i % 2 ? y : x) += steps[i];
+    gcode << "G1 X" << x << " Y" << y << " E0.01\n";
+  }
+  gcode.close();
+  const double delta = 2 * 0.05 / std::sin(M_PI / 4);
+  std::size_t capped = 0;  // corners between steps i and i + 1
+  for (std::size_t i = 0; i + 1 < std::size(steps); ++i)
+    if (std::min(steps[i], steps[i + 1]) / 2 < delta) ++capped;
+  ASSERT_EQ(capped, 6u);
+  const Result r = run("'" + (dir / "stairs.gcode").string() + "' -o '" + (dir / "s.csv").string() +
+                       "' --report '" + (dir / "s.json").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find(": warning: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(", 6 blends shortened to fit their edges,"), std::string::npos) << r.err;
+  const nlohmann::json report = nlohmann::json::parse(read_file(dir / "s.json"));
+  EXPECT_EQ(report["totals"]["capped_blends"].get<std::size_t>(), capped);
+  EXPECT_EQ(report["totals"]["warnings"].get<std::size_t>(), 0u);
+  std::size_t per_run = 0;
+  for (const auto& run_report : report["runs"])
+    per_run += run_report["capped_blends"].get<std::size_t>();
+  EXPECT_EQ(per_run, capped);
+}
+
 TEST(Cli, PointList) {
   const fs::path dir = scratch();
   const Result r =

@@ -202,6 +202,10 @@ struct ProgramTotals {
   double extrusion_length = 0;             // smoothed XYZ length of extrusion runs [mm]
   double extrusion_at_feed_length = 0;     // ... of it run at the requested feed [mm]
   std::uint64_t dips = 0;                  // SpeedDip records over all runs [count]
+  // Corner blends the edge cap made smaller than the tolerance or delta asked (RunStats::capped
+  // summed): routine on slicer files, whose edges are often shorter than a blend, and not a
+  // warning, since a smaller blend deviates less from the vertex [count].
+  std::uint64_t capped_blends = 0;
   double duration = 0;                     // time of the last record [s]
   std::uint64_t warnings = 0;              // warnings issued, parser warnings included [count]
   std::uint64_t limit_exceeded_ticks = 0;  // ticks above a joint limit [count]
