@@ -93,6 +93,69 @@ TEST(PathSamples, RefinedPeaksMatchADenseSearch) {
   expect_refined_peaks_match_a_dense_search(Cartesian{});
 }
 
+// Curvature of a Bezier curve with control points `p` at u, from its explicit derivative
+// polygons in long double: |b' x b''| / |b'|^3.
+long double reference_curvature(const fx::RefPolygon& p, long double u) {
+  const int n = static_cast<int>(p.size()) - 1;
+  fx::RefPolygon d1(n, fx::RefPoint(3)), d2(n - 1, fx::RefPoint(3));
+  for (int k = 0; k < n; ++k)
+    for (int d = 0; d < 3; ++d) d1[k][d] = n * (p[k + 1][d] - p[k][d]);
+  for (int k = 0; k + 1 < n; ++k)
+    for (int d = 0; d < 3; ++d) d2[k][d] = (n - 1) * (d1[k + 1][d] - d1[k][d]);
+  const fx::RefPoint a = fx::bezier_point(d1, u), b = fx::bezier_point(d2, u);
+  const fx::RefPoint cross = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                              a[0] * b[1] - a[1] * b[0]};
+  return fx::norm(cross) / std::pow(fx::norm(a), 3);
+}
+
+// The scan takes a symmetric parabola's or G2 blend's curvature peak from its grid point at
+// u = 1/2, without a search: the largest sampled curvature equals an independent dense search
+// over the blend (4000 points, then 200 ternary steps), for turning angles up to near the
+// reversal threshold; for the parabola also the closed form sin(theta/2) / (delta cos^2(theta/2)).
+TEST(PathSamples, CurvaturePeakOfASymmetricBlendIsItsMiddleSample) {
+  for (const BlendShape shape : {BlendShape::parabola, BlendShape::g2})
+    for (const double degrees : {5.0, 45.0, 90.0, 150.0, 166.0, 174.5}) {
+      const double theta = degrees * M_PI / 180;
+      PathSettings settings;
+      settings.blend = {shape, BlendSizing::delta, 3.0, 1.0};
+      const Path path =
+          build_paths(
+              {{-30, 10, 5}, {0, 10, 5}, {30 * std::cos(theta), 10 + 30 * std::sin(theta), 5}},
+              settings)
+              .runs.at(0);
+      ASSERT_EQ(path.size(), 3u);
+      const Segment<double>& seg = path.segment(1);
+      const fx::RefPolygon control = shape == BlendShape::g2
+                                         ? fx::g2_quartic(seg)
+                                         : fx::RefPolygon{{seg.p0.x(), seg.p0.y(), seg.p0.z()},
+                                                          {seg.p1.x(), seg.p1.y(), seg.p1.z()},
+                                                          {seg.p2.x(), seg.p2.y(), seg.p2.z()}};
+      constexpr int n = 4000;
+      int best = 0;
+      for (int j = 1; j <= n; ++j)
+        if (reference_curvature(control, static_cast<long double>(j) / n) >
+            reference_curvature(control, static_cast<long double>(best) / n))
+          best = j;
+      long double lo = std::max(0, best - 1) / static_cast<long double>(n);
+      long double hi = std::min(n, best + 1) / static_cast<long double>(n);
+      for (int step = 0; step < 200; ++step) {
+        const long double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+        (reference_curvature(control, m1) < reference_curvature(control, m2) ? lo : hi) =
+            reference_curvature(control, m1) < reference_curvature(control, m2) ? m1 : m2;
+      }
+      const double reference = static_cast<double>(reference_curvature(control, lo));
+      double scanned = 0;
+      for (const PathSample& p : path_samples(path, LinearDelta{}))
+        if (p.where.segment == 1) scanned = std::max(scanned, p.curvature.norm());
+      EXPECT_NEAR(scanned, reference, 1e-11 * reference) << degrees << " degrees";
+      EXPECT_NEAR(static_cast<double>(lo), 0.5, 1e-6) << degrees << " degrees";
+      if (shape == BlendShape::parabola) {
+        const double c = std::cos(theta / 2);
+        EXPECT_NEAR(scanned, std::sin(theta / 2) / (3.0 * c * c), 1e-11 * reference) << degrees;
+      }
+    }
+}
+
 // A symmetric parabola turning by theta has |b'|^2 / 4 = L^2 (cos^2(theta / 2) + 4 (u - 1/2)^2
 // sin^2(theta / 2)) for edges of length L, so its curvature peak's half width in u is
 // w = cot(theta / 2) / 2: the grid is the smallest even count of steps of at most w / 4, within

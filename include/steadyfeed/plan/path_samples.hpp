@@ -11,7 +11,8 @@
 //    so u = 1/2 is one of them),
 //    then, for every scanned quantity (curvature, |J_i t|, |G_i| of each joint), a search for its
 //    maximum (Brent's method, refine_maximum()) in the bracket of the two grid neighbours of its
-//    largest grid value.
+//    largest grid value; but not for the curvature of a parabola or G2 blend, whose peak is the
+//    grid point u = 1/2 itself (curvature_peaks_at_middle()).
 //    Why the peak cannot be missed: for the symmetric blends the path builder makes, |b'(u)|^2 is
 //    a quadratic in u, smallest at u = 1/2, and |b' x b''| is constant for a parabola, so the
 //    curvature is unimodal with its peak at u = 1/2, which is a grid point. The joint terms are
@@ -29,6 +30,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -132,8 +134,21 @@ inline int blend_intervals(const Segment<double>& seg, const ScanSettings& scan)
   return std::clamp(n + (n % 2), min_blend_intervals, full);
 }
 
+// True when the curvature of blend `seg` peaks at u = 1/2, a point of every blend grid (its
+// count of intervals is even): a parabola or G2 blend with legs of equal length, as the path
+// builder makes them. The curvature is then symmetric about u = 1/2, and unimodal: a parabola's
+// |b' x b''| is constant and |b'| smallest at 1/2; a G2 blend's peak stays at 1/2 for every
+// turning angle (g2_inner, docs/math.md). Not rational blends, whose curvature has two peaks
+// off the middle when the weight is small.
+inline bool curvature_peaks_at_middle(const Segment<double>& seg) {
+  if (seg.kind != SegmentKind::parabola && seg.kind != SegmentKind::g2) return false;
+  const double in2 = seg.e0().squaredNorm(), out2 = seg.e2().squaredNorm();
+  return std::fabs(in2 - out2) <= 8 * std::numeric_limits<double>::epsilon() * in2;
+}
+
 // Appends the samples of blend segment i: an even uniform grid (blend_intervals()), then
-// Brent's search for every scanned quantity's peak (refine_maximum()).
+// Brent's search for every scanned quantity's peak (refine_maximum()) but the curvature's where
+// the grid holds it (curvature_peaks_at_middle()).
 // `lengths` is scratch for the grid's arc lengths, which come from one sweep.
 template <typename K>
 void blend_samples(const Path& path, const K& kin, std::size_t i, const ScanSettings& scan,
@@ -152,12 +167,15 @@ void blend_samples(const Path& path, const K& kin, std::size_t i, const ScanSett
   }
   const std::size_t grid_end = out.size();
   if (grid_end - first < 3) return;
+  const bool curvature_peak_sampled = curvature_peaks_at_middle(path.segment(i));
   for (int q = 0; q < refined_quantities; ++q) {
     std::size_t best = first;
     for (std::size_t j = first; j < grid_end; ++j) {
       if (refined_quantity(out[j], q) > refined_quantity(out[best], q)) best = j;
     }
     if (best == first || best + 1 == grid_end) continue;  // peak at an end: already sampled
+    // The grid's u = 1/2 is the peak itself; a search would only find ties of rounding.
+    if (q == 0 && curvature_peak_sampled && out[best].where.u == 0.5) continue;
     auto f = [&](double u) {
       PathSample p;
       return evaluate_sample(path, kin, i, u, p, false) ? refined_quantity(p, q) : 0.0;
