@@ -426,7 +426,7 @@ class BasicPath {
     for (int k = 0; k < g2_general_pieces; ++k) {
       const Scalar s0 = Scalar(k) * piece;
       const auto fit = ArcLengthInverseFitter<Scalar>::fit_piece(
-          piece, [&](Scalar s) { return parameter_at(i, s0 + s, Scalar(0.5)); },
+          piece, [&](Scalar s) { return parameter_at(i, s0 + s, (s0 + s) / seg.length); },
           [&](Scalar u) { return table.at(curve, u) - s0; },
           [&](Scalar u) { return curve.speed(u); });
       if (!fit.valid()) return false;
