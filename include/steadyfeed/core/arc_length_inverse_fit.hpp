@@ -200,8 +200,7 @@ class ArcLengthInverseFitter {
   // checks of meets_tolerance() cannot tell an odd fit of unequal legs from a good one (legs 135
   // eps apart passed them with errors of 46 eps), so this threshold must stay this tight.
   static bool equal_legs(const Legs& legs) noexcept {
-    const double in2 = legs.in.squaredNorm(), out2 = legs.out.squaredNorm();
-    return std::fabs(in2 - out2) <= 8 * std::numeric_limits<double>::epsilon() * in2;
+    return equal_leg_lengths(legs.in.squaredNorm(), legs.out.squaredNorm());
   }
 
   // s(t) for u = (t + 1) / 2, t in [-1, 1], as a polynomial: the speed's interpolant (which

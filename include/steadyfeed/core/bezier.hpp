@@ -2,6 +2,8 @@
 // Polynomial Bezier curves of fixed degree and dimension (paper eq. 6-8).
 
 #include <Eigen/Core>
+#include <cmath>
+#include <limits>
 
 namespace steadyfeed {
 
@@ -118,5 +120,14 @@ using Line = Bezier<1, Dim, Scalar>;
 // The paper's parabolic blend: control points entry point, vertex, exit point [mm].
 template <int Dim = 3, typename Scalar = double>
 using QuadraticBezier = Bezier<2, Dim, Scalar>;
+
+// Whether a corner blend's legs (vertex to entry, vertex to exit), of squared lengths in2 and
+// out2 [mm^2], are equal to a few roundings of a unit vector, as the path builder makes them:
+// then the blend is symmetric about u = 1/2 (its speed at u and 1 - u differs by at most 4 eps
+// relative). The fitted inverses rely on that and the threshold must stay this tight
+// (ArcLengthInverseFitter::equal_legs()); the blend samples take the curvature peak at 1/2 on it.
+inline bool equal_leg_lengths(double in2, double out2) noexcept {
+  return std::fabs(in2 - out2) <= 8 * std::numeric_limits<double>::epsilon() * in2;
+}
 
 }  // namespace steadyfeed

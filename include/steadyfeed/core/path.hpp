@@ -396,9 +396,9 @@ class BasicPath {
   void fit_g2_inverse(std::size_t i) {
     const Segment<Scalar>& seg = segments_[i];
     const G2Blend<3, Scalar> curve = seg.local_g2();
-    const double in2 = static_cast<double>(curve.e0().squaredNorm()),
-                 out2 = static_cast<double>(curve.e2().squaredNorm());
-    if (!(std::fabs(in2 - out2) <= 8 * std::numeric_limits<double>::epsilon() * in2)) return;
+    if (!equal_leg_lengths(static_cast<double>(curve.e0().squaredNorm()),
+                           static_cast<double>(curve.e2().squaredNorm())))
+      return;
     const std::size_t first = inverses_.size();
     if (fit_g2_general(i, curve)) {
       segments_[i].inverse = static_cast<std::int32_t>(first);

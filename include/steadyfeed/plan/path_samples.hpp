@@ -30,7 +30,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -142,8 +141,7 @@ inline int blend_intervals(const Segment<double>& seg, const ScanSettings& scan)
 // off the middle when the weight is small.
 inline bool curvature_peaks_at_middle(const Segment<double>& seg) {
   if (seg.kind != SegmentKind::parabola && seg.kind != SegmentKind::g2) return false;
-  const double in2 = seg.e0().squaredNorm(), out2 = seg.e2().squaredNorm();
-  return std::fabs(in2 - out2) <= 8 * std::numeric_limits<double>::epsilon() * in2;
+  return equal_leg_lengths(seg.e0().squaredNorm(), seg.e2().squaredNorm());
 }
 
 // Appends the samples of blend segment i: an even uniform grid (blend_intervals()), then
