@@ -31,6 +31,22 @@ TEST(PathSamples, SamplesAreOrderedAndDenseEnough) {
   EXPECT_NEAR(samples.back().where.s, path.length(), 1e-9);
 }
 
+// Where f peaks on [0, 1], found without the library: the best of n + 1 uniform points, then
+// 200 ternary steps between its neighbours. T is the arithmetic (double or long double).
+template <typename T, typename F>
+T dense_argmax(const F& f, int n) {
+  int best = 0;
+  for (int j = 1; j <= n; ++j)
+    if (f(static_cast<T>(j) / n) > f(static_cast<T>(best) / n)) best = j;
+  T lo = std::max(0, best - 1) / static_cast<T>(n);
+  T hi = std::min(n, best + 1) / static_cast<T>(n);
+  for (int step = 0; step < 200; ++step) {
+    const T m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+    (f(m1) < f(m2) ? lo : hi) = f(m1) < f(m2) ? m1 : m2;
+  }
+  return lo;
+}
+
 // The scanned peaks of every refined quantity (curvature, |J_i t|, |G_i|) on blends from gentle
 // to nearly reversing agree with an independent search: 20 000 uniform samples of the blend, then
 // a ternary search of 200 steps around the best, with the tangent and curvature computed here.
@@ -59,20 +75,7 @@ void expect_refined_peaks_match_a_dense_search(const K& kin) {
           return q == 0 ? k.norm() : q <= 3 ? std::fabs(jt(q - 1)) : std::fabs(g(q - 4));
         };
         for (int q = 0; q < 7; ++q) {
-          constexpr int n = 20000;
-          int best = 0;
-          for (int j = 1; j <= n; ++j) {
-            if (quantity(static_cast<double>(j) / n, q) >
-                quantity(static_cast<double>(best) / n, q))
-              best = j;
-          }
-          double lo = std::max(0, best - 1) / static_cast<double>(n);
-          double hi = std::min(n, best + 1) / static_cast<double>(n);
-          for (int step = 0; step < 200; ++step) {
-            const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
-            (quantity(m1, q) < quantity(m2, q) ? lo : hi) =
-                quantity(m1, q) < quantity(m2, q) ? m1 : m2;
-          }
+          const double lo = dense_argmax<double>([&](double u) { return quantity(u, q); }, 20000);
           const double reference = std::max({quantity(lo, q), quantity(0.0, q), quantity(1.0, q)});
           double scanned = 0;
           for (const PathSample& p : samples) {
@@ -130,19 +133,8 @@ TEST(PathSamples, CurvaturePeakOfASymmetricBlendIsItsMiddleSample) {
                                          : fx::RefPolygon{{seg.p0.x(), seg.p0.y(), seg.p0.z()},
                                                           {seg.p1.x(), seg.p1.y(), seg.p1.z()},
                                                           {seg.p2.x(), seg.p2.y(), seg.p2.z()}};
-      constexpr int n = 4000;
-      int best = 0;
-      for (int j = 1; j <= n; ++j)
-        if (reference_curvature(control, static_cast<long double>(j) / n) >
-            reference_curvature(control, static_cast<long double>(best) / n))
-          best = j;
-      long double lo = std::max(0, best - 1) / static_cast<long double>(n);
-      long double hi = std::min(n, best + 1) / static_cast<long double>(n);
-      for (int step = 0; step < 200; ++step) {
-        const long double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
-        (reference_curvature(control, m1) < reference_curvature(control, m2) ? lo : hi) =
-            reference_curvature(control, m1) < reference_curvature(control, m2) ? m1 : m2;
-      }
+      const long double lo = dense_argmax<long double>(
+          [&](long double u) { return reference_curvature(control, u); }, 4000);
       const double reference = static_cast<double>(reference_curvature(control, lo));
       double scanned = 0;
       for (const PathSample& p : path_samples(path, LinearDelta{}))
